@@ -1,0 +1,23 @@
+// The built-in demo: a creature with a body, head, legs, ears and a tail, joined with
+// concave creases, made by code so that nothing must be downloaded, with one cut per part.
+#pragma once
+
+#include "icutter/cutfile.h"
+#include "icutter/mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace icutter {
+
+struct DemoShape {
+  Mesh mesh;
+  std::vector<int> part_of_face;        // #F: 0 body, then one id per limb
+  std::vector<std::string> part_names;  // indexed by part id
+  CutFile cuts;                         // one cut per limb, strokes along each junction
+};
+
+// resolution: grid cells along the longest side (about 0.4 * resolution^2 vertices).
+DemoShape demo_shape(int resolution = 96);
+
+}  // namespace icutter

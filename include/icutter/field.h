@@ -1,0 +1,70 @@
+// The scalar field of paper section 3.2: the mu-weighted average of per-pair harmonic
+// fields, computed three ways (ALGORITHM.md):
+//   - FieldMethod::Fast: one precomputed factorization of the grounded Laplacian; a
+//     stroke costs one full solve plus one sparse forward solve per pair.
+//   - FieldMethod::PerPair: the paper's way, one Dirichlet solve per pair (slow; checks).
+//   - FieldMethod::Naive: one Dirichlet solve with every T_f = 1 and every T_b = 0.
+// Fields are 0 on connected components that hold no pair.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Sparse>
+
+#include <memory>
+#include <vector>
+
+namespace icutter {
+
+struct VertexPair {
+  int foreground = -1;  // T_f, a vertex index
+  int background = -1;  // T_b
+  double mu = 1;        // reliability weight, > 0
+};
+
+enum class FieldMethod { Fast, PerPair, Naive };
+
+// Owns a CHOLMOD factorization L_g = G G^T of a Laplacian grounded at one vertex per
+// connected component, and reuses it for every stroke. Construction does the symbolic
+// analysis (METIS or AMD, CHOLMOD's choice) and the numeric factorization.
+class HarmonicSolver {
+ public:
+  // laplacian: #V by #V (see laplacian.h); component_of_vertex: #V component ids (vertices
+  // that no edge touches may be their own component). Throws Error(NumericalFailure).
+  HarmonicSolver(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex);
+  ~HarmonicSolver();
+  HarmonicSolver(HarmonicSolver&&) noexcept;
+  HarmonicSolver& operator=(HarmonicSolver&&) noexcept;
+
+  int vertex_count() const;
+  int component_of(int vertex) const;
+
+  // Effective resistance between two vertices of one component (x_f - x_b for
+  // x = L^+ (e_f - e_b)); 0 when f == b.
+  double effective_resistance(int f, int b) const;
+
+  // The averaged field F = sum mu_i F_i / sum mu_i, the fast way. #V.
+  Eigen::VectorXd averaged_field(const std::vector<VertexPair>& pairs) const;
+
+  // x = L_g^-1 b with the grounded rows of b ignored and x = 0 there. #V.
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The harmonic field with u = value at the fixed vertices and L u = 0 elsewhere, solved on
+// the components that hold a fixed vertex (0 on the others). A fresh factorization per call.
+Eigen::VectorXd dirichlet_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex,
+                                const std::vector<int>& fixed_vertices, const std::vector<double>& fixed_values);
+
+// The paper's way: one Dirichlet solve per pair (u(T_f) = 1, u(T_b) = 0), then eq. (4).
+Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex,
+                               const std::vector<VertexPair>& pairs);
+
+// Section 3.2.1: all T_f fixed to 1 and all T_b to 0 at once. A vertex that is both a
+// foreground and a background vertex is left free.
+Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex,
+                            const std::vector<VertexPair>& pairs);
+
+}  // namespace icutter

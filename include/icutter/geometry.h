@@ -1,0 +1,72 @@
+// Per-mesh differential geometry, computed once at load: vertex normals, principal
+// curvatures, concavity, connected components and the edge list.
+#pragma once
+
+#include "icutter/mesh.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace icutter {
+
+// Unit vertex normals, #V by 3: the angle-weighted average of the incident face normals,
+// oriented outward per connected component (a component whose signed volume is negative
+// is flipped, so inverted meshes get outward normals too). A vertex whose faces are all
+// degenerate gets the normal of a neighbour, or (0, 0, 1) if it has none.
+RowMatrixX3d vertex_normals(const Mesh& mesh, const std::vector<int>& component_of_vertex);
+
+struct PrincipalCurvatures {
+  Eigen::VectorXd kmin;  // #V, kmin <= kmax; positive where convex (outward normals)
+  Eigen::VectorXd kmax;  // #V
+};
+
+// Principal curvatures by Rusinkiewicz 2004 ("Estimating curvatures and their derivatives
+// on triangle meshes"): a second fundamental form per face fitted to the normal
+// differences along its edges, averaged into each vertex frame with Voronoi-area weights.
+// normals: the outward vertex normals above. Vertices with no non-degenerate face get 0.
+PrincipalCurvatures principal_curvatures(const Mesh& mesh, const RowMatrixX3d& normals);
+
+enum class ConcavityRule {
+  MeanCurvature,  // [choice, default] H = (kmin + kmax) / 2 < 0
+  MinCurvature,   // kmin < 0 (any concave direction)
+};
+
+// Per vertex: is it concave under `rule`.
+std::vector<char> concave_vertices(const PrincipalCurvatures& curvatures,
+                                   ConcavityRule rule = ConcavityRule::MeanCurvature);
+
+struct Components {
+  std::vector<int> of_vertex;  // #V component id, 0..count-1, in order of first vertex
+  std::vector<int> of_face;    // #F component id
+  int count = 0;
+};
+
+// Connected components through shared vertices.
+Components connected_components(const Mesh& mesh);
+
+// Unique undirected edges, #E by 2 with (i < j), sorted; and for each face its three
+// edge ids (edge k of face f joins F(f,k) and F(f,(k+1)%3)).
+struct EdgeTopology {
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> edges;
+  RowMatrixX3i face_edges;
+};
+EdgeTopology edge_topology(const Mesh& mesh);
+
+// Triangle areas, #F.
+Eigen::VectorXd face_areas(const Mesh& mesh);
+
+// Everything above, computed once per mesh.
+struct MeshGeometry {
+  Components components;
+  EdgeTopology topology;
+  RowMatrixX3d normals;
+  PrincipalCurvatures curvatures;
+  std::vector<char> concave;
+  Eigen::VectorXd face_area;
+  double mean_edge_length = 0;
+};
+
+MeshGeometry compute_geometry(const Mesh& mesh, ConcavityRule rule = ConcavityRule::MeanCurvature);
+
+}  // namespace icutter

@@ -1,0 +1,29 @@
+// Edge weights and the graph Laplacian of paper section 3.2.
+#pragma once
+
+#include "icutter/geometry.h"
+
+#include <Eigen/Sparse>
+
+namespace icutter {
+
+enum class WeightScheme {
+  GeometryAware,  // the paper's: w_ij = gamma (1 + alpha_ij / avg alpha)^-1, gamma = 0.1 at concave
+  Uniform,        // w_ij = 1 (ablation)
+  Cotangent,      // (cot a + cot b) / 2, clamped at a small positive value (ablation)
+};
+
+// One weight per edge of geometry.topology.edges (#E). All weights are positive.
+// Degenerate input: when all normals agree (avg alpha = 0) every alpha term is 0.
+Eigen::VectorXd edge_weights(const Mesh& mesh, const MeshGeometry& geometry,
+                             WeightScheme scheme = WeightScheme::GeometryAware);
+
+// L_ij = -w_ij for edges, L_ii = sum_j w_ij; #V by #V, symmetric positive semi-definite
+// with one zero eigenvalue per connected component.
+// edge_used (optional, #E): only edges with a non-zero entry enter L (a segment's submesh).
+Eigen::SparseMatrix<double> laplacian(int vertex_count,
+                                      const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges,
+                                      const Eigen::VectorXd& weights,
+                                      const std::vector<char>* edge_used = nullptr);
+
+}  // namespace icutter

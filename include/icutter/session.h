@@ -1,0 +1,115 @@
+// CutSession: a mesh with everything precomputed once (geometry, weights, one Laplacian
+// factorization, the ray-casting scene), answering strokes with cuts, and keeping the
+// segmentation that accepted cuts build. One object per open mesh; each stroke only solves.
+#pragma once
+
+#include "icutter/cut.h"
+#include "icutter/field.h"
+#include "icutter/laplacian.h"
+#include "icutter/raycast.h"
+#include "icutter/split.h"
+#include "icutter/stroke.h"
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace icutter {
+
+struct SessionOptions {
+  WeightScheme weights = WeightScheme::GeometryAware;
+  ConcavityRule concavity = ConcavityRule::MeanCurvature;
+  SamplingOptions sampling;
+  CutOptions cut;
+  // Called during precomputation with a stage name and a fraction 0..1 of the whole.
+  std::function<void(const std::string& stage, double fraction)> progress;
+};
+
+struct CutRequest {
+  Camera camera = Camera::look_at(1, 1, {0, 0, 1}, {0, 0, 0}, {0, 1, 0}, 45);
+  std::vector<Stroke> strokes;
+  bool flip = false;  // take the other side as the part
+  int isoline = 0;    // 1..N: the user's choice of isoline; 0: the best by score
+  FieldMethod method = FieldMethod::Fast;
+};
+
+struct CutTimings {  // milliseconds
+  double factor = 0;    // factorization of the segment's Laplacian, when it was not cached
+  double sampling = 0;  // RT1
+  double field = 0;     // RT2
+  double isolines = 0;  // RT3
+  double total = 0;     // stroke in, labels out
+};
+
+struct CutResult {
+  int segment = 0;  // the label the strokes lie on
+  std::vector<StrokeSample> samples;
+  std::vector<VertexPair> pairs;
+  Eigen::VectorXd field;  // #V, 0 outside the segment
+  std::vector<IsolineCandidate> candidates;
+  int chosen = 0;  // 1-based candidate index
+  bool flipped = false;
+  std::vector<char> part_region;  // #F: the triangles of the chosen region of {F >= value}
+  bool part_is_region = true;     // false: the part is the segment minus the region
+  std::vector<int> part_triangles;  // triangles (majority area) that go to the part
+  double part_area = 0;
+  double segment_area = 0;
+  CutTimings timings;
+};
+
+struct PrecomputeTimings {  // milliseconds
+  double geometry = 0;  // normals, curvature, concavity, topology
+  double laplacian = 0;
+  double factor = 0;
+  double raycast = 0;
+  double total = 0;
+};
+
+class CutSession {
+ public:
+  explicit CutSession(Mesh mesh, SessionOptions options = {});
+  ~CutSession();
+  CutSession(CutSession&&) noexcept;
+  CutSession& operator=(CutSession&&) noexcept;
+
+  const Mesh& mesh() const { return mesh_; }
+  const MeshGeometry& geometry() const { return geometry_; }
+  const SessionOptions& options() const { return options_; }
+  const PrecomputeTimings& precompute_timings() const { return precompute_; }
+  const RayCaster& raycaster() const { return *raycaster_; }
+
+  // Computes the cut the strokes ask for on the segment they lie on, without changing
+  // the segmentation. Throws Error(StrokeMissesMesh) when no pair survives sampling and
+  // Error(NoUsableIsoline) when no isoline splits the segment.
+  CutResult cut(const CutRequest& request);
+
+  // Accepts a cut: its part gets the next label. Returns that label.
+  int apply(const CutResult& result);
+
+  int label_count() const { return label_count_; }
+  const std::vector<int>& triangle_labels() const { return triangle_labels_; }
+  std::vector<int> input_face_labels() const;
+  const SplitMesh& split_mesh() const { return split_; }
+
+  // Back to one segment (label 0), keeping the precomputation.
+  void reset();
+
+ private:
+  struct Segment;
+  const Segment& segment(int label);
+
+  Mesh mesh_;
+  SessionOptions options_;
+  MeshGeometry geometry_;
+  Eigen::VectorXd weights_;
+  std::unique_ptr<RayCaster> raycaster_;
+  PrecomputeTimings precompute_;
+  std::vector<int> triangle_labels_;
+  int label_count_ = 1;
+  SplitMesh split_;
+  std::map<int, std::unique_ptr<Segment>> segments_;  // cached factorization per label
+};
+
+}  // namespace icutter

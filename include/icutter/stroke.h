@@ -1,0 +1,68 @@
+// Adaptive stroke sampling, paper section 3.1: from pixel strokes to foreground and
+// background vertex pairs with reliability weights.
+#pragma once
+
+#include "icutter/camera.h"
+#include "icutter/field.h"
+#include "icutter/raycast.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace icutter {
+
+using Stroke = std::vector<Eigen::Vector2d>;  // pixel positions, in drawing order
+
+enum class FeaturePointRule {
+  MinCurvature,  // [choice, default] argmin kmin over the window; k = 0 if none is negative
+  None,          // ablation: k = 0 always (no feature point search)
+};
+
+struct SamplingOptions {
+  double d_st = 5;          // px between stroke samples
+  double d_nr_concave = 3;  // px between window samples when T_i is concave
+  double d_nr_convex = 5;
+  int m = 5;                // window half-size
+  FeaturePointRule feature_rule = FeaturePointRule::MinCurvature;
+};
+
+// One sample S_i of a stroke and what it produced.
+struct StrokeSample {
+  int stroke = 0;
+  Eigen::Vector2d pixel;        // S_i
+  Eigen::Vector2d normal;       // N_i (unit, image plane)
+  int vertex = -1;              // T_i, -1 when the ray misses
+  int face = -1;                // the face T_i's ray hit
+  int k = 0;                    // feature offset
+  double d_nr = 0;
+  Eigen::Vector2d foreground_pixel, background_pixel;  // S_f, S_b
+  VertexPair pair;              // T_f, T_b, mu
+  bool used = false;
+  std::string dropped_because;  // empty when used
+};
+
+// What each vertex tells the sampler; vertex_allowed (optional, #V) restricts pairs to a
+// segment: a pair with a vertex outside it is dropped.
+struct SamplingContext {
+  const Camera* camera = nullptr;
+  const RayCaster* raycaster = nullptr;
+  const Eigen::VectorXd* kmin = nullptr;          // #V
+  const std::vector<char>* concave = nullptr;     // #V
+  const std::vector<int>* component_of_vertex = nullptr;  // #V
+  const std::vector<char>* vertex_allowed = nullptr;      // #V or null
+};
+
+// Resamples a polyline every `spacing` pixels by arc length (first point kept; repeated
+// points skipped). A stroke of one point, or of zero length, gives that one point.
+std::vector<Eigen::Vector2d> resample_polyline(const Stroke& stroke, double spacing);
+
+// Samples every stroke; the returned samples include the dropped ones with their reason.
+std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, const SamplingContext& context,
+                                         const SamplingOptions& options = {});
+
+// The pairs of the used samples.
+std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples);
+
+}  // namespace icutter
