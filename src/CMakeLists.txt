@@ -3,6 +3,12 @@
 function(icutter_stage name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT sources)  # a stage not written yet
+    add_library(icutter_${name} INTERFACE)
+    target_include_directories(icutter_${name} INTERFACE ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(icutter_${name} INTERFACE ${ARG_DEPS})
+    return()
+  endif()
   add_library(icutter_${name} STATIC ${sources})
   target_include_directories(icutter_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
   target_compile_options(icutter_${name} PRIVATE -Wall -Wextra)

@@ -28,15 +28,17 @@ enum class FieldMethod { Fast, PerPair, Naive };
 // analysis (METIS or AMD, CHOLMOD's choice) and the numeric factorization.
 class HarmonicSolver {
  public:
-  // laplacian: #V by #V (see laplacian.h); component_of_vertex: #V component ids (vertices
-  // that no edge touches may be their own component). Throws Error(NumericalFailure).
-  HarmonicSolver(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex);
+  // laplacian: #V by #V (see laplacian.h). Connected components are those of its
+  // off-diagonal pattern; a vertex no edge touches is a component of its own (its field
+  // is 0). Throws Error(NumericalFailure) when the matrix cannot be factored.
+  explicit HarmonicSolver(const Eigen::SparseMatrix<double>& laplacian);
   ~HarmonicSolver();
   HarmonicSolver(HarmonicSolver&&) noexcept;
   HarmonicSolver& operator=(HarmonicSolver&&) noexcept;
 
   int vertex_count() const;
   int component_of(int vertex) const;
+  int component_count() const;
 
   // Effective resistance between two vertices of one component (x_f - x_b for
   // x = L^+ (e_f - e_b)); 0 when f == b.
@@ -48,6 +50,9 @@ class HarmonicSolver {
   // x = L_g^-1 b with the grounded rows of b ignored and x = 0 there. #V.
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;
 
+  // Nonzeros in the factor (a size measure for benchmarks).
+  std::size_t factor_nonzeros() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -55,16 +60,16 @@ class HarmonicSolver {
 
 // The harmonic field with u = value at the fixed vertices and L u = 0 elsewhere, solved on
 // the components that hold a fixed vertex (0 on the others). A fresh factorization per call.
-Eigen::VectorXd dirichlet_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex,
+Eigen::VectorXd dirichlet_field(const Eigen::SparseMatrix<double>& laplacian,
                                 const std::vector<int>& fixed_vertices, const std::vector<double>& fixed_values);
 
 // The paper's way: one Dirichlet solve per pair (u(T_f) = 1, u(T_b) = 0), then eq. (4).
-Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex,
+Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian,
                                const std::vector<VertexPair>& pairs);
 
 // Section 3.2.1: all T_f fixed to 1 and all T_b to 0 at once. A vertex that is both a
 // foreground and a background vertex is left free.
-Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& component_of_vertex,
+Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian,
                             const std::vector<VertexPair>& pairs);
 
 }  // namespace icutter

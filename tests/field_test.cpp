@@ -1,0 +1,145 @@
+#include "icutter/field.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "icutter/status.h"
+
+namespace icutter {
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+// A graph Laplacian from weighted edges.
+Eigen::SparseMatrix<double> graph_laplacian(int n, const std::vector<std::tuple<int, int, double>>& edges) {
+  Triplets t;
+  for (auto [i, j, w] : edges) {
+    t.emplace_back(i, j, -w);
+    t.emplace_back(j, i, -w);
+    t.emplace_back(i, i, w);
+    t.emplace_back(j, j, w);
+  }
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  return L;
+}
+
+std::vector<std::tuple<int, int, double>> chain(int first, int count, double w) {
+  std::vector<std::tuple<int, int, double>> e;
+  for (int i = first; i + 1 < first + count; ++i) e.emplace_back(i, i + 1, w);
+  return e;
+}
+
+// An n by n grid with random positive weights (a mesh-like graph with diagonals).
+std::vector<std::tuple<int, int, double>> random_grid(int n, int offset, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> w(0.05, 1.0);
+  std::vector<std::tuple<int, int, double>> e;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int v = offset + y * n + x;
+      if (x + 1 < n) e.emplace_back(v, v + 1, w(rng));
+      if (y + 1 < n) e.emplace_back(v, v + n, w(rng));
+      if (x + 1 < n && y + 1 < n) e.emplace_back(v, v + n + 1, w(rng));
+    }
+  return e;
+}
+
+TEST(HarmonicSolver, ChainFieldIsLinearAndResistanceIsSeriesSum) {
+  const int n = 11;
+  auto L = graph_laplacian(n, chain(0, n, 2.0));
+  HarmonicSolver solver(L);
+  EXPECT_NEAR(solver.effective_resistance(0, n - 1), (n - 1) / 2.0, 1e-12);
+  EXPECT_NEAR(solver.effective_resistance(3, 5), 1.0, 1e-12);
+  Eigen::VectorXd F = solver.averaged_field({{n - 1, 0, 1.0}});
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(F[i], i / double(n - 1), 1e-12);
+}
+
+TEST(HarmonicSolver, ParallelResistorsAndTriangle) {
+  // A triangle with unit weights: R between two corners = 1 || 2 = 2/3.
+  auto L = graph_laplacian(3, {{0, 1, 1.0}, {1, 2, 1.0}, {0, 2, 1.0}});
+  HarmonicSolver solver(L);
+  EXPECT_NEAR(solver.effective_resistance(0, 1), 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(solver.effective_resistance(2, 1), 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(solver.effective_resistance(1, 1), 0.0);
+}
+
+TEST(HarmonicSolver, FastFieldEqualsPerPairDirichletField) {
+  const int n = 30;
+  auto L = graph_laplacian(n * n, random_grid(n, 0, 7));
+  HarmonicSolver solver(L);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> vertex(0, n * n - 1);
+  std::uniform_real_distribution<double> mu(0.1, 10.0);
+  std::vector<VertexPair> pairs;
+  for (int i = 0; i < 25; ++i) {
+    int f = vertex(rng), b = vertex(rng);
+    if (f != b) pairs.push_back({f, b, mu(rng)});
+  }
+  pairs.push_back({0, 17, 1.0});  // the grounded vertex as a foreground
+  pairs.push_back({40, 0, 2.0});  // and as a background
+  Eigen::VectorXd fast = solver.averaged_field(pairs);
+  Eigen::VectorXd slow = per_pair_field(L, pairs);
+  EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-10);
+}
+
+TEST(HarmonicSolver, SeveralComponentsAreGroundedOnceEach) {
+  // Two grids and an isolated vertex.
+  const int n = 12;
+  auto edges = random_grid(n, 0, 1);
+  auto second = random_grid(n, n * n, 2);
+  edges.insert(edges.end(), second.begin(), second.end());
+  const int total = 2 * n * n + 1;
+  auto L = graph_laplacian(total, edges);
+  HarmonicSolver solver(L);
+  EXPECT_EQ(solver.component_count(), 3);
+  EXPECT_NE(solver.component_of(0), solver.component_of(n * n));
+  // Pairs only on the second component: the first stays 0.
+  std::vector<VertexPair> pairs = {{n * n + 3, n * n + 100, 1.0}, {n * n + 50, n * n + 7, 0.5}};
+  Eigen::VectorXd fast = solver.averaged_field(pairs);
+  Eigen::VectorXd slow = per_pair_field(L, pairs);
+  EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-10);
+  for (int v = 0; v < n * n; ++v) EXPECT_EQ(fast[v], 0.0);
+  EXPECT_EQ(fast[total - 1], 0.0);
+  // Pairs on both components.
+  pairs.push_back({5, 90, 3.0});
+  fast = solver.averaged_field(pairs);
+  slow = per_pair_field(L, pairs);
+  EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-10);
+  // A pair across components is refused.
+  EXPECT_THROW(solver.averaged_field({{1, n * n + 1, 1.0}}), Error);
+}
+
+TEST(HarmonicSolver, NoPairsGiveZeroField) {
+  auto L = graph_laplacian(5, chain(0, 5, 1.0));
+  HarmonicSolver solver(L);
+  EXPECT_EQ(solver.averaged_field({}).norm(), 0.0);
+  EXPECT_EQ(solver.averaged_field({{2, 2, 1.0}}).norm(), 0.0);
+}
+
+TEST(DirichletField, NaiveFieldHonoursAllConstraints) {
+  const int n = 9;
+  auto L = graph_laplacian(n, chain(0, n, 1.0));
+  // Foreground at 8 and 7, background at 0; vertex 4 both (left free).
+  Eigen::VectorXd u = naive_field(L, {{8, 0, 1.0}, {7, 4, 1.0}, {4, 0, 1.0}});
+  EXPECT_DOUBLE_EQ(u[8], 1.0);
+  EXPECT_DOUBLE_EQ(u[7], 1.0);
+  EXPECT_DOUBLE_EQ(u[0], 0.0);
+  EXPECT_NEAR(u[4], 4.0 / 7.0, 1e-12);  // linear between 0 (at 0) and 1 (at 7)
+}
+
+TEST(DirichletField, ValuesBetweenTheirBounds) {
+  const int n = 20;
+  auto L = graph_laplacian(n * n, random_grid(n, 0, 11));
+  Eigen::VectorXd u = dirichlet_field(L, {0, n * n - 1, 37}, {0.0, 1.0, 0.25});
+  EXPECT_GE(u.minCoeff(), -1e-12);  // maximum principle
+  EXPECT_LE(u.maxCoeff(), 1.0 + 1e-12);
+  // L u = 0 at free vertices.
+  Eigen::VectorXd r = L * u;
+  for (int v = 1; v < n * n - 1; ++v)
+    if (v != 37) EXPECT_NEAR(r[v], 0.0, 1e-10);
+}
+
+}  // namespace
+}  // namespace icutter
