@@ -2,9 +2,9 @@
 // concaveness, the choice, and the part it cuts out.
 #pragma once
 
-#include "icutter/isoline.h"
-
 #include <vector>
+
+#include "icutter/isoline.h"
 
 namespace icutter {
 
@@ -28,14 +28,14 @@ struct CutOptions {
 struct IsolineCandidate {
   int index = 0;  // 1..N
   double value = 0;
-  bool valid = false;  // false when no region of {F >= value} exists in the segment
-  double centerness = 0;       // Phi_i
-  double mean_curvature = 0;   // gamma_i: mean of min(kmin, 0) along the boundary
-  double concaveness = 0;      // Gamma_i
-  double score = 0;            // Omega_i
-  double length = 0;           // boundary length
+  bool valid = false;         // false when no region of {F >= value} exists in the segment
+  double centerness = 0;      // Phi_i
+  double mean_curvature = 0;  // gamma_i: mean of min(kmin, 0) along the boundary
+  double concaveness = 0;     // Gamma_i
+  double score = 0;           // Omega_i
+  double length = 0;          // boundary length
   int foreground_in_region = 0;
-  LevelRegion region;          // the chosen region of {F >= value} (region rule)
+  LevelRegion region;  // the chosen region of {F >= value} (region rule)
 };
 
 // Builds the N candidates on `field` restricted to the segment's faces.

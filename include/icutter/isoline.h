@@ -2,11 +2,10 @@
 // set, restricted to a set of faces (a segment).
 #pragma once
 
-#include "icutter/geometry.h"
-
 #include <Eigen/Core>
-
 #include <vector>
+
+#include "icutter/geometry.h"
 
 namespace icutter {
 
@@ -33,8 +32,9 @@ struct LevelRegion {
 };
 
 // All connected regions of {F >= value} in the masked faces (#F mask, 1 = inside).
-std::vector<LevelRegion> superlevel_regions(const Mesh& mesh, const EdgeTopology& topology, const Eigen::VectorXd& field,
-                                            double value, const std::vector<char>& face_mask);
+std::vector<LevelRegion> superlevel_regions(const Mesh& mesh, const EdgeTopology& topology,
+                                            const Eigen::VectorXd& field, double value,
+                                            const std::vector<char>& face_mask);
 
 // Points every `spacing` along the polylines by arc length (at least one per polyline),
 // each with the linear interpolation of `vertex_values` along its edge. Returns the values.

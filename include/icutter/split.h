@@ -3,12 +3,11 @@
 // input triangle it came from, so the pieces of every label are a mesh of their own.
 #pragma once
 
-#include "icutter/mesh.h"
-
 #include <Eigen/Core>
-
 #include <array>
 #include <vector>
+
+#include "icutter/mesh.h"
 
 namespace icutter {
 
