@@ -15,6 +15,7 @@ struct DemoShape {
   std::vector<int> part_of_face;        // #F: 0 body, then one id per limb
   std::vector<std::string> part_names;  // indexed by part id
   CutFile cuts;                         // one cut per limb, strokes along each junction
+  std::vector<int> cut_part;            // for each cut, the part id it cuts out
 };
 
 // resolution: grid cells along the longest side (about 0.4 * resolution^2 vertices).

@@ -1,0 +1,74 @@
+// icutter: cut semantic parts out of triangle meshes with rough strokes.
+// Exit status: 0 success, 1 bad input or the cut cannot be made, 2 usage error.
+#include "commands.h"
+
+#include "icutter/status.h"
+
+#include <CLI/CLI.hpp>
+
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+  using namespace icutter::cli;
+  CLI::App app{
+      "iCutter: cut semantic parts out of 3D triangle meshes with one rough stroke along the wanted cut.\n"
+      "Strokes come in a cut file (JSON: a camera and pixel strokes, see FORMATS.md)."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "icutter 0.1.0");
+
+  CutCommand cut;
+  std::string weld = "auto";
+  CLI::App* cut_app = app.add_subcommand("cut", "Cut a mesh with the strokes of a cut file; write labels, JSON, parts");
+  cut_app->add_option("mesh", cut.mesh, "Mesh file: .obj, .off, .ply or .stl")->required();
+  cut_app->add_option("--strokes", cut.strokes, "Cut file (JSON) with the camera and strokes of one or more cuts")
+      ->required();
+  cut_app->add_option("--labels", cut.labels, "Write per-face labels here (.seg: one integer a line, input order)");
+  cut_app->add_option("--json", cut.json, "Write the result JSON here (pairs, isolines, cut polylines, timings)");
+  cut_app->add_option("--parts", cut.parts, "Write each part as its own mesh into this folder (part_<label>.<fmt>)");
+  cut_app->add_option("--parts-format", cut.parts_format, "Format of the part meshes")
+      ->check(CLI::IsMember({"obj", "ply"}));
+  cut_app->add_flag("--cap", cut.cap, "Close the holes a cut leaves in each part (for 3D printing)");
+  cut_app->add_option("--method", cut.method, "Field: icutter (fast, default), icutter-per-pair (the paper's way), naive")
+      ->check(CLI::IsMember({"icutter", "icutter-per-pair", "naive"}));
+  cut_app->add_option("--weld", weld, "Weld exactly coincident vertices: auto (triangle soups), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  cut_app->add_flag("-q,--quiet", cut.quiet, "Print nothing but errors");
+
+  DemoCommand demo;
+  CLI::App* demo_app =
+      app.add_subcommand("demo", "Make the built-in demo creature and its cut file, then cut it into parts");
+  demo_app->add_option("--out", demo.out, "Folder for demo.obj, demo_cuts.json, labels, result JSON and parts")
+      ->capture_default_str();
+  demo_app->add_option("--resolution", demo.resolution, "Grid cells along the longest side")
+      ->check(CLI::Range(24, 400))
+      ->capture_default_str();
+  demo_app->add_flag("-q,--quiet", demo.quiet, "Print nothing but errors");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  cut.load.weld = weld == "on" ? icutter::WeldMode::On : weld == "off" ? icutter::WeldMode::Off : icutter::WeldMode::Auto;
+  try {
+    if (*cut_app) return run_cut(cut);
+    if (*demo_app) return run_demo(demo);
+  } catch (const FileError& e) {
+    fmt::print(stderr, "error: {} ({})\n", e.what, e.file);
+    return 1;
+  } catch (const icutter::Error& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 2;
+}

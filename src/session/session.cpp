@@ -1,0 +1,223 @@
+#include "icutter/session.h"
+
+#include "icutter/status.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <sstream>
+
+namespace icutter {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The fraction of a triangle's area where the linear field is >= value.
+double area_fraction_above(double f0, double f1, double f2, double value) {
+  const double f[3] = {f0, f1, f2};
+  int above = 0;
+  for (double x : f) above += x >= value;
+  if (above == 0) return 0;
+  if (above == 3) return 1;
+  // The lone corner a and the fractions along its two edges to the isoline.
+  int a = 0;
+  const bool lone_up = above == 1;
+  while ((f[a] >= value) != lone_up) ++a;
+  const double fa = f[a], fb = f[(a + 1) % 3], fc = f[(a + 2) % 3];
+  const double tb = (value - fa) / (fb - fa), tc = (value - fa) / (fc - fa);
+  const double lone = tb * tc;
+  return lone_up ? lone : 1 - lone;
+}
+
+}  // namespace
+
+struct CutSession::Segment {
+  std::vector<char> faces;     // #F
+  std::vector<char> vertices;  // #V
+  Eigen::SparseMatrix<double> laplacian;
+  std::unique_ptr<HarmonicSolver> solver;
+  double area = 0;
+  double factor_ms = 0;
+  bool factor_reported = false;
+};
+
+CutSession::CutSession(Mesh mesh, SessionOptions options) : mesh_(std::move(mesh)), options_(std::move(options)) {
+  if (mesh_.face_count() == 0) throw Error(Status::EmptyMesh, "the mesh has no triangles");
+  const auto start = std::chrono::steady_clock::now();
+  auto progress = [&](const char* stage, double fraction) {
+    if (options_.progress) options_.progress(stage, fraction);
+  };
+  progress("geometry", 0.0);
+  auto t = std::chrono::steady_clock::now();
+  geometry_ = compute_geometry(mesh_, options_.concavity);
+  precompute_.geometry = ms_since(t);
+  progress("laplacian", 0.3);
+  t = std::chrono::steady_clock::now();
+  weights_ = edge_weights(mesh_, geometry_, options_.weights);
+  precompute_.laplacian = ms_since(t);
+  progress("ray casting", 0.4);
+  t = std::chrono::steady_clock::now();
+  raycaster_ = std::make_unique<RayCaster>(mesh_);
+  precompute_.raycast = ms_since(t);
+  triangle_labels_.assign(mesh_.face_count(), 0);
+  split_ = SplitMesh(mesh_);
+  progress("factorization", 0.5);
+  const Segment& whole = segment(0);
+  precompute_.factor = whole.factor_ms;
+  segments_[0]->factor_reported = true;
+  precompute_.total = ms_since(start);
+  progress("done", 1.0);
+}
+
+CutSession::~CutSession() = default;
+CutSession::CutSession(CutSession&&) noexcept = default;
+CutSession& CutSession::operator=(CutSession&&) noexcept = default;
+
+void CutSession::reset() {
+  triangle_labels_.assign(mesh_.face_count(), 0);
+  label_count_ = 1;
+  split_ = SplitMesh(mesh_);
+  auto whole = std::move(segments_[0]);
+  segments_.clear();
+  // Segment 0 is the whole mesh again only if no cut had changed it.
+  if (whole && static_cast<int>(std::count(whole->faces.begin(), whole->faces.end(), 1)) == mesh_.face_count())
+    segments_[0] = std::move(whole);
+}
+
+const CutSession::Segment& CutSession::segment(int label) {
+  if (auto it = segments_.find(label); it != segments_.end()) return *it->second;
+  auto seg = std::make_unique<Segment>();
+  const int nf = mesh_.face_count();
+  seg->faces.assign(nf, 0);
+  seg->vertices.assign(mesh_.vertex_count(), 0);
+  std::vector<char> edge_used(geometry_.topology.edges.rows(), 0);
+  for (int f = 0; f < nf; ++f) {
+    if (triangle_labels_[f] != label) continue;
+    seg->faces[f] = 1;
+    seg->area += geometry_.face_area[f];
+    for (int k = 0; k < 3; ++k) {
+      seg->vertices[mesh_.F(f, k)] = 1;
+      edge_used[geometry_.topology.face_edges(f, k)] = 1;
+    }
+  }
+  const auto t = std::chrono::steady_clock::now();
+  seg->laplacian = laplacian(mesh_.vertex_count(), geometry_.topology.edges, weights_, &edge_used);
+  seg->solver = std::make_unique<HarmonicSolver>(seg->laplacian);
+  seg->factor_ms = ms_since(t);
+  return *segments_.emplace(label, std::move(seg)).first->second;
+}
+
+CutResult CutSession::cut(const CutRequest& request) {
+  const auto start = std::chrono::steady_clock::now();
+  CutResult result;
+  // 3.1 sampling
+  auto t = std::chrono::steady_clock::now();
+  SamplingContext context{&request.camera, raycaster_.get(), &geometry_.curvatures.kmin, &geometry_.concave,
+                          &geometry_.components.of_vertex};
+  result.samples = sample_strokes(request.strokes, context, options_.sampling);
+  // The segment the strokes lie on: the label most of the stroke samples hit.
+  std::map<int, int> votes;
+  for (const StrokeSample& s : result.samples)
+    if (s.face >= 0) ++votes[triangle_labels_[s.face]];
+  if (votes.empty()) {
+    if (label_count_ > 1)
+      throw Error(Status::StrokeMissesMesh, "the stroke does not lie on the mesh: no stroke point hits it");
+    votes[0] = 1;
+  }
+  result.segment = votes.begin()->first;
+  for (const auto& [label, count] : votes)
+    if (count > votes[result.segment]) result.segment = label;
+  const Segment& seg = segment(result.segment);
+  if (!seg.factor_reported) {
+    result.timings.factor = seg.factor_ms;
+    segments_[result.segment]->factor_reported = true;
+  }
+  restrict_pairs(result.samples, seg.vertices, "a point lies outside the segment the stroke is on");
+  for (StrokeSample& s : result.samples)
+    if (s.used && seg.solver->component_of(s.pair.foreground) != seg.solver->component_of(s.pair.background)) {
+      s.used = false;
+      s.dropped_because = "the foreground and background points lie on different components";
+    }
+  result.pairs = used_pairs(result.samples);
+  result.timings.sampling = ms_since(t);
+  if (result.pairs.empty()) {
+    std::map<std::string, int> reasons;
+    for (const StrokeSample& s : result.samples) ++reasons[s.dropped_because];
+    std::ostringstream why;
+    why << "the stroke does not cross the mesh: no foreground/background pair left of " << result.samples.size()
+        << " samples";
+    for (const auto& [reason, count] : reasons) why << "; " << count << " x " << reason;
+    throw Error(Status::StrokeMissesMesh, why.str());
+  }
+
+  // 3.2 field
+  t = std::chrono::steady_clock::now();
+  switch (request.method) {
+    case FieldMethod::Fast: result.field = seg.solver->averaged_field(result.pairs); break;
+    case FieldMethod::PerPair: result.field = per_pair_field(seg.laplacian, result.pairs); break;
+    case FieldMethod::Naive: result.field = naive_field(seg.laplacian, result.pairs); break;
+  }
+  result.timings.field = ms_since(t);
+
+  // 3.3 isolines, the choice, the part
+  t = std::chrono::steady_clock::now();
+  std::vector<int> foreground;
+  for (const VertexPair& p : result.pairs) foreground.push_back(p.foreground);
+  result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, foreground, options_.cut);
+  if (request.isoline != 0) {
+    if (request.isoline < 1 || request.isoline > static_cast<int>(result.candidates.size()))
+      throw Error(Status::InvalidCutFile, "isoline must be between 1 and " + std::to_string(result.candidates.size()));
+    if (!result.candidates[request.isoline - 1].valid)
+      throw Error(Status::NoUsableIsoline, "isoline " + std::to_string(request.isoline) + " does not split the segment");
+    result.chosen = request.isoline;
+  } else {
+    result.chosen = choose_isoline(result.candidates);
+  }
+  if (result.chosen == 0)
+    throw Error(Status::NoUsableIsoline, "no isoline of the field splits the segment the stroke is on");
+  const IsolineCandidate& chosen = result.candidates[result.chosen - 1];
+  const int nf = mesh_.face_count();
+  result.part_region.assign(nf, 0);
+  std::vector<double> above(nf, 0.0);
+  double region_area = 0;
+  for (int f : chosen.region.faces) {
+    result.part_region[f] = 1;
+    above[f] = area_fraction_above(result.field[mesh_.F(f, 0)], result.field[mesh_.F(f, 1)],
+                                   result.field[mesh_.F(f, 2)], chosen.value);
+    region_area += above[f] * geometry_.face_area[f];
+  }
+  result.segment_area = seg.area;
+  // The part is the smaller side by area, unless flipped.
+  result.part_is_region = region_area <= seg.area - region_area;
+  result.flipped = request.flip;
+  if (request.flip) result.part_is_region = !result.part_is_region;
+  result.part_area = result.part_is_region ? region_area : seg.area - region_area;
+  for (int f = 0; f < nf; ++f) {
+    if (!seg.faces[f]) continue;
+    const bool in_region_side = result.part_region[f] && above[f] > 0.5;
+    if (in_region_side == result.part_is_region) result.part_triangles.push_back(f);
+  }
+  result.timings.isolines = ms_since(t);
+  result.timings.total = ms_since(start) - result.timings.factor;
+  return result;
+}
+
+int CutSession::apply(const CutResult& result) {
+  const int label = label_count_++;
+  const IsolineCandidate& chosen = result.candidates.at(result.chosen - 1);
+  const Segment& seg = segment(result.segment);
+  const int above_label = result.part_is_region ? label : result.segment;
+  const int below_label = result.part_is_region ? result.segment : label;
+  split_.split(result.field, chosen.value, result.segment, seg.faces, result.part_region, above_label, below_label);
+  for (int f : result.part_triangles) triangle_labels_[f] = label;
+  segments_.erase(result.segment);
+  segments_.erase(label);
+  return label;
+}
+
+std::vector<int> CutSession::input_face_labels() const { return icutter::input_face_labels(mesh_, triangle_labels_); }
+
+}  // namespace icutter

@@ -1,0 +1,139 @@
+#include "icutter/simulate.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+namespace icutter {
+
+std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,
+                                                  const std::vector<char>& part_faces) {
+  // Directed boundary edges as the part's faces see them.
+  const int ne = static_cast<int>(topology.edges.rows());
+  std::vector<int> in_part(ne, 0), outside(ne, 0);
+  for (int f = 0; f < mesh.face_count(); ++f)
+    for (int k = 0; k < 3; ++k) (part_faces[f] ? in_part : outside)[topology.face_edges(f, k)]++;
+  std::multimap<int, int> next;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (!part_faces[f]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      if (in_part[e] == 1 && outside[e] >= 1) next.emplace(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
+    }
+  }
+  std::vector<std::vector<int>> loops;
+  while (!next.empty()) {
+    std::vector<int> loop{next.begin()->first};
+    int at = next.begin()->second;
+    next.erase(next.begin());
+    while (at != loop.front()) {
+      auto it = next.find(at);
+      if (it == next.end()) break;
+      loop.push_back(at);
+      at = it->second;
+      next.erase(it);
+    }
+    if (at == loop.front() && loop.size() >= 3) loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+namespace {
+
+// Longest cyclic run of true values; returns (start, length).
+std::pair<int, int> longest_run(const std::vector<char>& visible) {
+  const int n = static_cast<int>(visible.size());
+  int best_start = 0, best_length = 0;
+  if (std::all_of(visible.begin(), visible.end(), [](char v) { return v; })) return {0, n};
+  for (int start = 0; start < n; ++start) {
+    if (!visible[start] || visible[(start + n - 1) % n]) continue;
+    int length = 0;
+    while (length < n && visible[(start + length) % n]) ++length;
+    if (length > best_length) best_start = start, best_length = length;
+  }
+  return {best_start, best_length};
+}
+
+}  // namespace
+
+std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
+                                               const RayCaster& raycaster, const std::vector<int>& loop,
+                                               const StrokeSimulation& options) {
+  if (loop.size() < 3) return std::nullopt;
+  const int n = static_cast<int>(loop.size());
+  std::vector<Eigen::Vector3d> points(n);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int k = 0; k < n; ++k) centre += points[k] = mesh.V.row(loop[k]).transpose();
+  centre /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double radius = 0;
+  for (const auto& p : points) cov += (p - centre) * (p - centre).transpose(), radius = std::max(radius, (p - centre).norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // the loop's plane normal
+  const Eigen::Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
+  const double distance = radius / std::tan(options.fov_y_deg * M_PI / 360.0) / options.fill;
+  const double tolerance = 2.5 * geometry.mean_edge_length;
+
+  std::optional<SimulatedStroke> best;
+  int best_visible = 0;
+  for (int elevation : {0, 25, -25}) {
+    for (int step = 0; step < 12; ++step) {
+      const double angle = step * M_PI / 6;
+      const double el = elevation * M_PI / 180;
+      const Eigen::Vector3d dir =
+          (std::cos(el) * (std::cos(angle) * u + std::sin(angle) * v) + std::sin(el) * axis).normalized();
+      const Eigen::Vector3d eye = centre + distance * dir;
+      Camera camera = Camera::look_at(options.width, options.height, eye, centre, axis, options.fov_y_deg);
+      std::vector<char> visible(n, 0);
+      std::vector<Eigen::Vector2d> pixels(n);
+      for (int k = 0; k < n; ++k) {
+        auto px = camera.project(points[k]);
+        if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
+        pixels[k] = *px;
+        auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
+        visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
+      }
+      auto [start, length] = longest_run(visible);
+      if (length <= best_visible || length < 4) continue;
+      Stroke stroke;
+      for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
+      double pixel_length = 0;
+      for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
+      if (pixel_length < 40) continue;
+      best_visible = length;
+      best = SimulatedStroke{camera, stroke, double(length) / n};
+    }
+  }
+  if (!best) return best;
+  // Roughening: offset and wobble across the stroke, ends trimmed or extended.
+  Stroke& s = best->stroke;
+  if (options.end_change != 0 && s.size() >= 3) {
+    const std::size_t cut = static_cast<std::size_t>(std::abs(options.end_change) * s.size());
+    if (options.end_change < 0 && 2 * cut + 3 < s.size()) {
+      s = Stroke(s.begin() + cut, s.end() - cut);
+    } else if (options.end_change > 0) {
+      const Eigen::Vector2d d0 = (s[0] - s[2]).normalized(), d1 = (s.back() - s[s.size() - 3]).normalized();
+      const double step = (s[1] - s[0]).norm() + 1;
+      for (std::size_t k = 0; k < cut; ++k) s.insert(s.begin(), s.front() + step * d0), s.push_back(s.back() + step * d1);
+    }
+  }
+  if (options.offset_px != 0 || options.wobble_px != 0) {
+    std::mt19937 rng(options.seed);
+    std::uniform_real_distribution<double> phase(0, 2 * M_PI);
+    const double p = phase(rng);
+    Stroke rough = s;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const Eigen::Vector2d t = (s[std::min(k + 1, s.size() - 1)] - s[k > 0 ? k - 1 : 0]).normalized();
+      const Eigen::Vector2d normal(-t.y(), t.x());
+      const double a = double(k) / std::max<std::size_t>(1, s.size() - 1);
+      rough[k] = s[k] + (options.offset_px + options.wobble_px * std::sin(2 * M_PI * 1.5 * a + p)) * normal;
+    }
+    s = rough;
+  }
+  return best;
+}
+
+}  // namespace icutter

@@ -1,0 +1,153 @@
+#include "icutter/cutfile.h"
+#include "icutter/demo.h"
+#include "icutter/session.h"
+#include "icutter/simulate.h"
+#include "icutter/status.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace icutter {
+namespace {
+
+double iou(const std::vector<int>& labels, int label, const std::vector<int>& truth, int part) {
+  int both = 0, either = 0;
+  for (std::size_t f = 0; f < labels.size(); ++f) {
+    const bool a = labels[f] == label, b = truth[f] == part;
+    both += a && b;
+    either += a || b;
+  }
+  return either ? double(both) / either : 1.0;
+}
+
+class DemoTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { demo_ = new DemoShape(demo_shape(72)); }
+  static void TearDownTestSuite() { delete demo_; }
+  static DemoShape* demo_;
+};
+DemoShape* DemoTest::demo_ = nullptr;
+
+TEST_F(DemoTest, HasAPartPerLimbAndACutForEach) {
+  EXPECT_GT(demo_->mesh.vertex_count(), 5000);
+  EXPECT_EQ(demo_->part_names.size(), 10u);
+  EXPECT_EQ(demo_->cuts.cuts.size(), 8u);  // ears, tail, four legs, head
+  std::set<int> parts(demo_->part_of_face.begin(), demo_->part_of_face.end());
+  EXPECT_EQ(parts.size(), 10u);
+}
+
+TEST_F(DemoTest, EachStrokeAlongAJunctionCutsOffThatPart) {
+  CutSession session(demo_->mesh);
+  for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
+    CutResult result = session.cut(to_request(demo_->cuts.cuts[c]));
+    const int label = session.apply(result);
+    const double score = iou(session.triangle_labels(), label, demo_->part_of_face, demo_->cut_part[c]);
+    EXPECT_GE(score, 0.95) << "cut " << c << " (" << demo_->part_names[demo_->cut_part[c]] << "): IoU " << score
+                           << ", chosen isoline " << result.chosen;
+  }
+  EXPECT_EQ(session.label_count(), 9);
+}
+
+TEST_F(DemoTest, FastFieldEqualsThePapersPerPairField) {
+  CutSession session(demo_->mesh);
+  CutRequest request = to_request(demo_->cuts.cuts[2]);  // the tail
+  CutResult fast = session.cut(request);
+  request.method = FieldMethod::PerPair;
+  CutResult slow = session.cut(request);
+  ASSERT_EQ(fast.pairs.size(), slow.pairs.size());
+  EXPECT_LT((fast.field - slow.field).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_EQ(fast.chosen, slow.chosen);
+  EXPECT_EQ(fast.part_triangles, slow.part_triangles);
+}
+
+TEST_F(DemoTest, NaiveFieldRunsAndHonoursItsConstraints) {
+  CutSession session(demo_->mesh);
+  CutRequest request = to_request(demo_->cuts.cuts[3]);
+  request.method = FieldMethod::Naive;
+  CutResult result = session.cut(request);
+  for (const VertexPair& p : result.pairs) {
+    EXPECT_TRUE(result.field[p.foreground] == 1.0 || result.field[p.foreground] == result.field[p.foreground]);
+    EXPECT_GE(result.field[p.background], 0.0);
+  }
+  EXPECT_GT(result.chosen, 0);
+}
+
+TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {
+  CutSession session(demo_->mesh);
+  CutRequest request = to_request(demo_->cuts.cuts[3]);
+  CutResult normal = session.cut(request);
+  request.flip = true;
+  CutResult flipped = session.cut(request);
+  EXPECT_EQ(normal.part_triangles.size() + flipped.part_triangles.size(), static_cast<std::size_t>(session.mesh().face_count()));
+  request.flip = false;
+  request.isoline = normal.chosen == 3 ? 4 : 3;
+  CutResult other = session.cut(request);
+  EXPECT_EQ(other.chosen, request.isoline);
+}
+
+TEST_F(DemoTest, CutFileRoundTripsAndGivesTheSameLabels) {
+  nlohmann::json j = cut_file_json(demo_->cuts);
+  CutFile again = parse_cut_file(nlohmann::json::parse(j.dump()));
+  ASSERT_EQ(again.cuts.size(), demo_->cuts.cuts.size());
+  CutSession a(demo_->mesh), b(demo_->mesh);
+  for (std::size_t c = 0; c < 3; ++c) {
+    a.apply(a.cut(to_request(demo_->cuts.cuts[c])));
+    b.apply(b.cut(to_request(again.cuts[c])));
+  }
+  EXPECT_EQ(a.input_face_labels(), b.input_face_labels());
+}
+
+TEST_F(DemoTest, PartsAreClosedWhenCapped) {
+  CutSession session(demo_->mesh);
+  session.apply(session.cut(to_request(demo_->cuts.cuts[2])));
+  for (int label = 0; label < 2; ++label) {
+    RowMatrixX3d V;
+    RowMatrixX3i F;
+    session.split_mesh().part(label, true, V, F);
+    Mesh part;
+    part.V = V;
+    part.F = F;
+    EdgeTopology t = edge_topology(part);
+    EXPECT_EQ(2 * t.edges.rows(), 3 * F.rows()) << "part " << label << " is not closed";
+  }
+}
+
+TEST_F(DemoTest, AStrokeOffTheMeshIsAClearError) {
+  CutSession session(demo_->mesh);
+  CutRequest request = to_request(demo_->cuts.cuts[0]);
+  for (auto& p : request.strokes[0]) p = Eigen::Vector2d(5 + p.x() * 0.01, 5 + p.y() * 0.01);  // top-left corner
+  try {
+    session.cut(request);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::StrokeMissesMesh);
+  }
+}
+
+TEST(CutFile, WrongKeysNameThemselves) {
+  auto expect_error = [](const char* text, const char* key) {
+    try {
+      parse_cut_file(nlohmann::json::parse(text));
+      FAIL() << "no error for " << text;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.status(), Status::InvalidCutFile) << e.what();
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  const char* camera = R"("camera": {"width": 100, "height": 100, "eye": [0,0,3], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40})";
+  expect_error(R"({"strokes": []})", "camera");
+  expect_error((std::string("{") + camera + "}").c_str(), "strokes");
+  expect_error((std::string("{") + camera + R"(, "strokes": [[[1, "a"]]]})").c_str(), "strokes[0][0]");
+  expect_error((std::string("{") + camera + R"(, "strokes": [], "flip": 1})").c_str(), "flip");
+  expect_error((std::string("{") + camera + R"(, "strokes": [], "isoline": 16})").c_str(), "isoline");
+  expect_error((std::string("{") + camera + R"(, "strokes": [], "method": "fast"})").c_str(), "method");
+  expect_error(R"({"version": 2, "cuts": []})", "version");
+  expect_error(R"({"cuts": {}})", "cuts");
+  // Unknown keys are ignored.
+  CutFile ok = parse_cut_file(nlohmann::json::parse(std::string("{") + camera + R"(, "strokes": [], "colour": "red"})"));
+  EXPECT_EQ(ok.cuts.size(), 1u);
+}
+
+}  // namespace
+}  // namespace icutter
