@@ -2,18 +2,21 @@
 // curvatures, concavity, connected components and the edge list.
 #pragma once
 
-#include "icutter/mesh.h"
-
 #include <Eigen/Core>
-
 #include <vector>
+
+#include "icutter/mesh.h"
 
 namespace icutter {
 
 // Unit vertex normals, #V by 3: the angle-weighted average of the incident face normals,
 // oriented outward per connected component (a component whose signed volume is negative
-// is flipped, so inverted meshes get outward normals too). A vertex whose faces are all
-// degenerate gets the normal of a neighbour, or (0, 0, 1) if it has none.
+// is flipped, so inverted meshes get outward normals too). The signed volume only decides
+// for components that are closed or nearly so ((boundary length)^2 <= area, e.g. a sphere
+// with a few holes); a clearly open one (a height field, a hemisphere) keeps the
+// orientation its faces give. Degenerate faces (zero area, or height < 1e-12 of the
+// longest edge) contribute nothing; a vertex whose faces are all degenerate gets the
+// normal of a neighbour, or (0, 0, 1) if it has none. Never NaN. Parallel, deterministic.
 RowMatrixX3d vertex_normals(const Mesh& mesh, const std::vector<int>& component_of_vertex);
 
 struct PrincipalCurvatures {
@@ -23,8 +26,10 @@ struct PrincipalCurvatures {
 
 // Principal curvatures by Rusinkiewicz 2004 ("Estimating curvatures and their derivatives
 // on triangle meshes"): a second fundamental form per face fitted to the normal
-// differences along its edges, averaged into each vertex frame with Voronoi-area weights.
-// normals: the outward vertex normals above. Vertices with no non-degenerate face get 0.
+// differences along its edges, averaged into each vertex frame with Voronoi-area weights
+// (mixed areas per corner, Meyer et al.). normals: the outward vertex normals above; a
+// sphere of radius r then gives kmin = kmax = +1/r. Vertices with no non-degenerate face
+// get 0; never NaN. Parallel (TBB) and deterministic: the same bits on every run.
 PrincipalCurvatures principal_curvatures(const Mesh& mesh, const RowMatrixX3d& normals);
 
 enum class ConcavityRule {
@@ -46,7 +51,7 @@ struct Components {
 Components connected_components(const Mesh& mesh);
 
 // Unique undirected edges, #E by 2 with (i < j), sorted; and for each face its three
-// edge ids (edge k of face f joins F(f,k) and F(f,(k+1)%3)).
+// edge ids (edge k of face f joins F(f,k) and F(f,(k+1)%3)). O(F).
 struct EdgeTopology {
   Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> edges;
   RowMatrixX3i face_edges;
@@ -64,7 +69,7 @@ struct MeshGeometry {
   PrincipalCurvatures curvatures;
   std::vector<char> concave;
   Eigen::VectorXd face_area;
-  double mean_edge_length = 0;
+  double mean_edge_length = 0;  // over the unique edges
 };
 
 MeshGeometry compute_geometry(const Mesh& mesh, ConcavityRule rule = ConcavityRule::MeanCurvature);

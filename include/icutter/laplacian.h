@@ -1,9 +1,9 @@
 // Edge weights and the graph Laplacian of paper section 3.2.
 #pragma once
 
-#include "icutter/geometry.h"
-
 #include <Eigen/Sparse>
+
+#include "icutter/geometry.h"
 
 namespace icutter {
 
@@ -13,8 +13,12 @@ enum class WeightScheme {
   Cotangent,      // (cot a + cot b) / 2, clamped at a small positive value (ablation)
 };
 
-// One weight per edge of geometry.topology.edges (#E). All weights are positive.
-// Degenerate input: when all normals agree (avg alpha = 0) every alpha term is 0.
+// One weight per edge of geometry.topology.edges (#E). All weights are finite and positive.
+// GeometryAware: alpha_ij = acos(clamped n_i . n_j) from geometry.normals, avg over all
+// unique edges, gamma = 0.1 when geometry.concave marks either end. Degenerate input: when
+// all normals agree (avg alpha = 0) every alpha term is 0.
+// Cotangent: (cot a + cot b) / 2 over the non-degenerate faces sharing the edge (one term
+// on a boundary), then raised to at least 1e-8 * (mean of the positive weights).
 Eigen::VectorXd edge_weights(const Mesh& mesh, const MeshGeometry& geometry,
                              WeightScheme scheme = WeightScheme::GeometryAware);
 
@@ -23,7 +27,6 @@ Eigen::VectorXd edge_weights(const Mesh& mesh, const MeshGeometry& geometry,
 // edge_used (optional, #E): only edges with a non-zero entry enter L (a segment's submesh).
 Eigen::SparseMatrix<double> laplacian(int vertex_count,
                                       const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges,
-                                      const Eigen::VectorXd& weights,
-                                      const std::vector<char>* edge_used = nullptr);
+                                      const Eigen::VectorXd& weights, const std::vector<char>* edge_used = nullptr);
 
 }  // namespace icutter

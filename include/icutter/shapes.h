@@ -1,26 +1,33 @@
 // Simple shapes made by code, whose geometry is known (tests, benchmarks).
-// All are outward-oriented with counter-clockwise triangles.
+// All are outward-oriented with counter-clockwise triangles, with identity maps
+// (input_face, input_vertex) and input_face_count = #F.
 #pragma once
 
-#include "icutter/mesh.h"
-
 #include <functional>
+
+#include "icutter/mesh.h"
 
 namespace icutter {
 
 // Subdivided icosahedron projected to the sphere: 10 * 4^s + 2 vertices.
 Mesh icosphere(double radius, int subdivisions);
 
-// Cylinder around the z axis from z = -height/2 to height/2; `around` vertices per ring,
-// `along` rings. capped: closed with a fan at each end.
+// Cylinder around the z axis from z = -height/2 to height/2; `around` (>= 3) vertices per
+// ring, `along` (>= 2) rings; vertex k * around + i is ring k (bottom to top) at angle
+// 2 pi i / around. capped: closed with a fan to a centre vertex at each end (vertices
+// around * along: bottom centre, + 1: top centre).
 Mesh cylinder(double radius, double height, int around, int along, bool capped);
 
 // Height field z = height(x, y) over the square [-size/2, size/2]^2 with n by n vertices
-// (an open surface, normals toward +z).
+// (an open surface, normals toward +z); vertex j * n + i is at x index i, y index j, and
+// each cell is split along its (i, j)-(i+1, j+1) diagonal. A null height gives z = 0.
 Mesh grid_surface(int n, double size, const std::function<double(double, double)>& height);
 
 // Loop-style midpoint subdivision (no smoothing): each triangle into four, shared edge
-// midpoints. Keeps input_face (each child maps to its parent's input face).
+// midpoints. Keeps input_face (each child maps to its parent's input face; children
+// 4f..4f+3 come from face f), input_face_count and dropped_faces. Old vertices keep their
+// index and input_vertex; the midpoints are appended (in order of first use by a face)
+// with fresh input_vertex ids after the largest one, so an identity map stays one. O(F).
 Mesh subdivide_midpoint(const Mesh& mesh);
 
 }  // namespace icutter

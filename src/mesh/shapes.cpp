@@ -1,0 +1,179 @@
+// Shapes made by code: icosphere, cylinder, height field, and midpoint subdivision.
+#include "icutter/shapes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <vector>
+
+namespace icutter {
+
+namespace {
+
+// Identity maps back to the "input": every triangle and vertex is its own.
+void set_identity_maps(Mesh& mesh) {
+  mesh.input_face.resize(mesh.face_count());
+  std::iota(mesh.input_face.begin(), mesh.input_face.end(), 0);
+  mesh.input_face_count = mesh.face_count();
+  mesh.input_vertex.resize(mesh.vertex_count());
+  std::iota(mesh.input_vertex.begin(), mesh.input_vertex.end(), 0);
+  mesh.dropped_faces.clear();
+}
+
+Mesh from_lists(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3i>& faces) {
+  Mesh mesh;
+  mesh.V.resize(static_cast<Eigen::Index>(vertices.size()), 3);
+  for (size_t i = 0; i < vertices.size(); ++i) mesh.V.row(i) = vertices[i].transpose();
+  mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t i = 0; i < faces.size(); ++i) mesh.F.row(i) = faces[i].transpose();
+  set_identity_maps(mesh);
+  return mesh;
+}
+
+}  // namespace
+
+Mesh icosphere(double radius, int subdivisions) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  const std::vector<Eigen::Vector3d> vertices = {
+      {-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+      {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1},
+  };
+  const std::vector<Eigen::Vector3i> faces = {
+      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1},
+  };
+  Mesh mesh = from_lists(vertices, faces);
+  mesh.V.rowwise().normalize();
+  for (int s = 0; s < subdivisions; ++s) {
+    mesh = subdivide_midpoint(mesh);
+    mesh.V.rowwise().normalize();
+  }
+  mesh.V *= radius;
+  set_identity_maps(mesh);
+  return mesh;
+}
+
+Mesh cylinder(double radius, double height, int around, int along, bool capped) {
+  around = std::max(around, 3);
+  along = std::max(along, 2);
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  vertices.reserve(around * along + 2);
+  for (int k = 0; k < along; ++k) {
+    const double z = -0.5 * height + height * k / (along - 1);
+    for (int i = 0; i < around; ++i) {
+      const double angle = 2.0 * std::numbers::pi * i / around;
+      vertices.emplace_back(radius * std::cos(angle), radius * std::sin(angle), z);
+    }
+  }
+  auto at = [&](int k, int i) { return k * around + (i % around); };
+  for (int k = 0; k + 1 < along; ++k)
+    for (int i = 0; i < around; ++i) {
+      // Counter-clockwise seen from outside: angle grows to the right, z upward.
+      faces.emplace_back(at(k, i), at(k, i + 1), at(k + 1, i + 1));
+      faces.emplace_back(at(k, i), at(k + 1, i + 1), at(k + 1, i));
+    }
+  if (capped) {
+    const int bottom = static_cast<int>(vertices.size());
+    vertices.emplace_back(0, 0, -0.5 * height);
+    const int top = static_cast<int>(vertices.size());
+    vertices.emplace_back(0, 0, 0.5 * height);
+    for (int i = 0; i < around; ++i) {
+      faces.emplace_back(bottom, at(0, i + 1), at(0, i));
+      faces.emplace_back(top, at(along - 1, i), at(along - 1, i + 1));
+    }
+  }
+  return from_lists(vertices, faces);
+}
+
+Mesh grid_surface(int n, double size, const std::function<double(double, double)>& height) {
+  n = std::max(n, 2);
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  vertices.reserve(static_cast<size_t>(n) * n);
+  for (int j = 0; j < n; ++j) {
+    const double y = -0.5 * size + size * j / (n - 1);
+    for (int i = 0; i < n; ++i) {
+      const double x = -0.5 * size + size * i / (n - 1);
+      vertices.emplace_back(x, y, height ? height(x, y) : 0.0);
+    }
+  }
+  auto at = [n](int i, int j) { return j * n + i; };
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      faces.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      faces.emplace_back(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return from_lists(vertices, faces);
+}
+
+Mesh subdivide_midpoint(const Mesh& mesh) {
+  const int nv = mesh.vertex_count();
+  const int nf = mesh.face_count();
+  // Edge -> midpoint vertex, bucketed by the smaller endpoint (CSR sized by the number of
+  // face edges at that endpoint, so every bucket has room): O(F), deterministic.
+  std::vector<int> start(nv + 1, 0);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) ++start[std::min(mesh.F(f, k), mesh.F(f, (k + 1) % 3)) + 1];
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int> used(nv, 0);
+  std::vector<std::pair<int, int>> bucket(start[nv]);  // (larger endpoint, midpoint vertex)
+  std::vector<int> midpoint_of(3 * static_cast<size_t>(nf));
+  std::vector<std::pair<int, int>> midpoint_edge;  // endpoints of each new vertex
+  midpoint_edge.reserve(3 * static_cast<size_t>(nf) / 2 + 3);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = std::min(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
+      const int b = std::max(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
+      int found = -1;
+      for (int i = start[a]; i < start[a] + used[a]; ++i)
+        if (bucket[i].first == b) {
+          found = bucket[i].second;
+          break;
+        }
+      if (found < 0) {
+        found = nv + static_cast<int>(midpoint_edge.size());
+        midpoint_edge.emplace_back(a, b);
+        bucket[start[a] + used[a]++] = {b, found};
+      }
+      midpoint_of[3 * static_cast<size_t>(f) + k] = found;
+    }
+
+  Mesh result;
+  const int new_vertices = static_cast<int>(midpoint_edge.size());
+  result.V.resize(nv + new_vertices, 3);
+  result.V.topRows(nv) = mesh.V;
+  for (int i = 0; i < new_vertices; ++i)
+    result.V.row(nv + i) = 0.5 * (mesh.V.row(midpoint_edge[i].first) + mesh.V.row(midpoint_edge[i].second));
+  result.F.resize(4 * static_cast<Eigen::Index>(nf), 3);
+  result.input_face.resize(4 * static_cast<size_t>(nf));
+  for (int f = 0; f < nf; ++f) {
+    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+    const int ab = midpoint_of[3 * static_cast<size_t>(f)], bc = midpoint_of[3 * static_cast<size_t>(f) + 1],
+              ca = midpoint_of[3 * static_cast<size_t>(f) + 2];
+    const Eigen::Index r = 4 * static_cast<Eigen::Index>(f);
+    result.F.row(r) << a, ab, ca;
+    result.F.row(r + 1) << ab, b, bc;
+    result.F.row(r + 2) << ca, bc, c;
+    result.F.row(r + 3) << ab, bc, ca;
+    const int input = f < static_cast<int>(mesh.input_face.size()) ? mesh.input_face[f] : f;
+    for (int i = 0; i < 4; ++i) result.input_face[r + i] = input;
+  }
+  result.input_face_count = std::max(mesh.input_face_count, mesh.input_face.empty() ? nf : 0);
+  // Old vertices keep their input index; midpoints get fresh indices after the largest one
+  // (so a mesh whose map was the identity keeps an identity map).
+  result.input_vertex.resize(nv + new_vertices);
+  int next = 0;
+  for (int v = 0; v < nv; ++v) {
+    const int input = v < static_cast<int>(mesh.input_vertex.size()) ? mesh.input_vertex[v] : v;
+    result.input_vertex[v] = input;
+    next = std::max(next, input + 1);
+  }
+  for (int i = 0; i < new_vertices; ++i) result.input_vertex[nv + i] = next + i;
+  result.dropped_faces = mesh.dropped_faces;  // vertex indices of V are unchanged
+  return result;
+}
+
+}  // namespace icutter
