@@ -173,5 +173,32 @@ TEST(Laplacian, EdgeMaskKeepsOnlyTheUsedEdges) {
   EXPECT_EQ(L.coeff(0, 0), 3.0);  // corner (0, 0): right, up and the diagonal
 }
 
+TEST(Laplacian, AnyEdgeOrderGivesTheSameMatrix) {
+  // Edges in another order and with swapped ends (the general path) against the sorted
+  // topology edges (the direct path), masked and not.
+  const Mesh mesh = torus(2.0, 0.5, 24, 12);
+  const MeshGeometry g = compute_geometry(mesh);
+  const Eigen::VectorXd w = edge_weights(mesh, g);
+  const auto& edges = g.topology.edges;
+  const Eigen::Index ne = edges.rows();
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> shuffled(ne, 2);
+  Eigen::VectorXd shuffled_w(ne);
+  std::vector<char> used(ne), shuffled_used(ne);
+  for (Eigen::Index e = 0; e < ne; ++e) {
+    const Eigen::Index from = ne - 1 - e;
+    shuffled.row(e) << edges(from, 1), edges(from, 0);
+    shuffled_w[e] = w[from];
+    used[from] = shuffled_used[e] = (from % 3) != 0;
+  }
+  const int nv = mesh.vertex_count();
+  const Eigen::MatrixXd a = Eigen::MatrixXd(laplacian(nv, edges, w)),
+                        b = Eigen::MatrixXd(laplacian(nv, shuffled, shuffled_w));
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-15);
+  const Eigen::MatrixXd c = Eigen::MatrixXd(laplacian(nv, edges, w, &used));
+  const Eigen::MatrixXd d = Eigen::MatrixXd(laplacian(nv, shuffled, shuffled_w, &shuffled_used));
+  EXPECT_LT((c - d).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_GT((a - c).cwiseAbs().maxCoeff(), 0.01);
+}
+
 }  // namespace
 }  // namespace icutter

@@ -69,10 +69,54 @@ Eigen::VectorXd edge_weights(const Mesh& mesh, const MeshGeometry& geometry, Wei
 Eigen::SparseMatrix<double> laplacian(int vertex_count,
                                       const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges,
                                       const Eigen::VectorXd& weights, const std::vector<char>* edge_used) {
+  const Eigen::Index ne = edges.rows();
+  auto used = [&](Eigen::Index e) { return !edge_used || (*edge_used)[e]; };
+  // Fast path for the usual input (edge_topology's edges: i < j, sorted, unique): fill the
+  // compressed columns directly. Column c holds the rows r < c of edges (r, c), then the
+  // diagonal, then the rows j > c of edges (c, j), each run increasing with the edge order.
+  bool sorted = true;
+  for (Eigen::Index e = 0; e < ne && sorted; ++e) {
+    sorted = edges(e, 0) < edges(e, 1) && edges(e, 0) >= 0 && edges(e, 1) < vertex_count;
+    if (sorted && e > 0)
+      sorted = edges(e - 1, 0) < edges(e, 0) || (edges(e - 1, 0) == edges(e, 0) && edges(e - 1, 1) < edges(e, 1));
+  }
+  if (sorted) {
+    std::vector<int> lower(vertex_count, 0), upper(vertex_count, 0);
+    Eigen::Index used_count = 0;
+    for (Eigen::Index e = 0; e < ne; ++e)
+      if (used(e)) ++lower[edges(e, 1)], ++upper[edges(e, 0)], ++used_count;
+    Eigen::SparseMatrix<double> L(vertex_count, vertex_count);
+    L.resizeNonZeros(vertex_count + 2 * used_count);
+    int* outer = L.outerIndexPtr();
+    int* inner = L.innerIndexPtr();
+    double* value = L.valuePtr();
+    std::vector<int> next_lower(vertex_count), next_upper(vertex_count);
+    outer[0] = 0;
+    for (int c = 0; c < vertex_count; ++c) {
+      outer[c + 1] = outer[c] + lower[c] + 1 + upper[c];
+      next_lower[c] = outer[c];
+      next_upper[c] = outer[c] + lower[c] + 1;
+      inner[outer[c] + lower[c]] = c;
+      value[outer[c] + lower[c]] = 0;
+    }
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      if (!used(e)) continue;
+      const int i = edges(e, 0), j = edges(e, 1);
+      const double w = weights[e];
+      inner[next_lower[j]] = i;  // column j, row i < j
+      value[next_lower[j]++] = -w;
+      inner[next_upper[i]] = j;  // column i, row j > i
+      value[next_upper[i]++] = -w;
+      value[outer[i] + lower[i]] += w;
+      value[outer[j] + lower[j]] += w;
+    }
+    return L;
+  }
+  // General input (any order, duplicates summed).
   std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(4 * edges.rows());
-  for (Eigen::Index e = 0; e < edges.rows(); ++e) {
-    if (edge_used && !(*edge_used)[e]) continue;
+  triplets.reserve(4 * ne);
+  for (Eigen::Index e = 0; e < ne; ++e) {
+    if (!used(e)) continue;
     const int i = edges(e, 0), j = edges(e, 1);
     const double w = weights[e];
     triplets.emplace_back(i, j, -w);

@@ -87,16 +87,22 @@ RowMatrixX3d vertex_normals(const Mesh& mesh, const std::vector<int>& component_
       volume[c] += a.dot(b.cross(d)) / 6.0;
       area[c] += 0.5 * (b - a).cross(d - a).norm();
     }
-    // Boundary edges: edges with a single face.
-    const EdgeTopology topology = edge_topology(mesh);
-    std::vector<int> faces_of_edge(topology.edges.rows(), 0);
-    for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) ++faces_of_edge[topology.face_edges(f, k)];
-    for (int e = 0; e < topology.edges.rows(); ++e) {
-      if (faces_of_edge[e] != 1) continue;
-      const double length = (mesh.V.row(topology.edges(e, 0)) - mesh.V.row(topology.edges(e, 1))).norm();
-      if (std::isfinite(length)) boundary[component_of_vertex[topology.edges(e, 0)]] += length;
-    }
+    // Boundary edges: face edges no other face shares (found in the star of one end).
+    std::vector<double> face_boundary(nf, 0.0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nf), [&](const tbb::blocked_range<int>& range) {
+      for (int f = range.begin(); f != range.end(); ++f)
+        for (int k = 0; k < 3; ++k) {
+          const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+          bool shared = false;
+          for (int i = adjacency.start[a]; i < adjacency.start[a + 1] && !shared; ++i) {
+            const int g = adjacency.corner[i] / 3;
+            shared = g != f && (mesh.F(g, 0) == b || mesh.F(g, 1) == b || mesh.F(g, 2) == b);
+          }
+          const double length = (mesh.V.row(a) - mesh.V.row(b)).norm();
+          if (!shared && std::isfinite(length)) face_boundary[f] += length;
+        }
+    });
+    for (int f = 0; f < nf; ++f) boundary[component_of_vertex[mesh.F(f, 0)]] += face_boundary[f];
     std::vector<char> flip(component_count, 0);
     for (int c = 0; c < component_count; ++c)
       flip[c] = volume[c] < 0 && boundary[c] * boundary[c] <= kClosedRatio * area[c];
