@@ -2,14 +2,13 @@
 // background vertex pairs with reliability weights.
 #pragma once
 
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
 #include "icutter/camera.h"
 #include "icutter/field.h"
 #include "icutter/raycast.h"
-
-#include <Eigen/Core>
-
-#include <string>
-#include <vector>
 
 namespace icutter {
 
@@ -24,38 +23,37 @@ struct SamplingOptions {
   double d_st = 5;          // px between stroke samples
   double d_nr_concave = 3;  // px between window samples when T_i is concave
   double d_nr_convex = 5;
-  int m = 5;                // window half-size
+  int m = 5;  // window half-size
   FeaturePointRule feature_rule = FeaturePointRule::MinCurvature;
 };
 
 // One sample S_i of a stroke and what it produced.
 struct StrokeSample {
   int stroke = 0;
-  Eigen::Vector2d pixel;        // S_i
-  Eigen::Vector2d normal;       // N_i (unit, image plane)
-  int vertex = -1;              // T_i, -1 when the ray misses
-  int face = -1;                // the face T_i's ray hit
-  int k = 0;                    // feature offset
+  Eigen::Vector2d pixel;   // S_i
+  Eigen::Vector2d normal;  // N_i (unit, image plane)
+  int vertex = -1;         // T_i, -1 when the ray misses
+  int face = -1;           // the face T_i's ray hit
+  int k = 0;               // feature offset
   double d_nr = 0;
   Eigen::Vector2d foreground_pixel, background_pixel;  // S_f, S_b
-  VertexPair pair;              // T_f, T_b, mu
+  VertexPair pair;                                     // T_f, T_b, mu
   bool used = false;
   std::string dropped_because;  // empty when used
 };
 
-// What each vertex tells the sampler; vertex_allowed (optional, #V) restricts pairs to a
-// segment: a pair with a vertex outside it is dropped.
+// What the sampler needs of the mesh.
 struct SamplingContext {
   const Camera* camera = nullptr;
   const RayCaster* raycaster = nullptr;
-  const Eigen::VectorXd* kmin = nullptr;          // #V
-  const std::vector<char>* concave = nullptr;     // #V
+  const Eigen::VectorXd* kmin = nullptr;                  // #V
+  const std::vector<char>* concave = nullptr;             // #V
   const std::vector<int>* component_of_vertex = nullptr;  // #V
-  const std::vector<char>* vertex_allowed = nullptr;      // #V or null
 };
 
 // Resamples a polyline every `spacing` pixels by arc length (first point kept; repeated
-// points skipped). A stroke of one point, or of zero length, gives that one point.
+// and non-finite points skipped). A stroke of one point, or of zero length, gives that
+// one point; an empty stroke gives none.
 std::vector<Eigen::Vector2d> resample_polyline(const Stroke& stroke, double spacing);
 
 // Samples every stroke; the returned samples include the dropped ones with their reason.
@@ -64,5 +62,9 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
 
 // The pairs of the used samples.
 std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples);
+
+// Drops the used pairs with a vertex outside `vertex_allowed` (#V), with that reason.
+void restrict_pairs(std::vector<StrokeSample>& samples, const std::vector<char>& vertex_allowed,
+                    const std::string& reason);
 
 }  // namespace icutter

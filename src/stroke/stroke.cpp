@@ -1,0 +1,120 @@
+#include "icutter/stroke.h"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace icutter {
+
+std::vector<Eigen::Vector2d> resample_polyline(const Stroke& stroke, double spacing) {
+  std::vector<Eigen::Vector2d> points;
+  for (const Eigen::Vector2d& p : stroke)
+    if (p.allFinite() && (points.empty() || p != points.back())) points.push_back(p);
+  if (points.size() <= 1 || !(spacing > 0)) return points;
+  std::vector<Eigen::Vector2d> samples{points.front()};
+  double carried = 0;  // arc length since the last sample
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const Eigen::Vector2d a = points[k - 1], b = points[k];
+    const double length = (b - a).norm();
+    double at = spacing - carried;  // distance along this segment of the next sample
+    while (at <= length) {
+      samples.push_back(a + (b - a) * (at / length));
+      at += spacing;
+    }
+    carried = length - (at - spacing);
+  }
+  return samples;
+}
+
+namespace {
+
+struct Projection {
+  int vertex = -1;
+  int face = -1;
+};
+
+Projection project(const SamplingContext& context, const Eigen::Vector2d& pixel) {
+  if (!pixel.allFinite()) return {};
+  auto hit = context.raycaster->first_hit(context.camera->ray(pixel.x(), pixel.y()));
+  if (!hit) return {};
+  return {hit->nearest_vertex, hit->face};
+}
+
+}  // namespace
+
+std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, const SamplingContext& context,
+                                         const SamplingOptions& options) {
+  std::vector<StrokeSample> samples;
+  const int m = options.m;
+  for (int s = 0; s < static_cast<int>(strokes.size()); ++s) {
+    const std::vector<Eigen::Vector2d> points = resample_polyline(strokes[s], options.d_st);
+    const int n = static_cast<int>(points.size());
+    for (int i = 0; i < n; ++i) {
+      StrokeSample sample;
+      sample.stroke = s;
+      sample.pixel = points[i];
+      if (n < 2) {
+        sample.dropped_because = "the stroke is a single point: it has no direction";
+        samples.push_back(sample);
+        continue;
+      }
+      // N_i: the tangent (central differences) turned by 90 degrees.
+      const Eigen::Vector2d tangent = (points[std::min(i + 1, n - 1)] - points[std::max(i - 1, 0)]).normalized();
+      sample.normal = Eigen::Vector2d(-tangent.y(), tangent.x());
+      const Projection centre = project(context, sample.pixel);
+      sample.vertex = centre.vertex;
+      sample.face = centre.face;
+      const bool concave = centre.vertex >= 0 && (*context.concave)[centre.vertex];
+      sample.d_nr = concave ? options.d_nr_concave : options.d_nr_convex;
+      // Feature point: the window sample of least negative kmin; ties go to the smallest |j|.
+      int k = 0;
+      if (options.feature_rule == FeaturePointRule::MinCurvature) {
+        double best = 0;
+        for (int step = 0; step <= 2 * m; ++step) {
+          const int j = (step % 2 == 1) ? -(step + 1) / 2 : step / 2;  // 0, -1, 1, -2, 2, ...
+          const Projection p = j == 0 ? centre : project(context, sample.pixel + j * sample.d_nr * sample.normal);
+          if (p.vertex < 0) continue;
+          const double kmin = (*context.kmin)[p.vertex];
+          if (kmin < best) best = kmin, k = j;
+        }
+      }
+      sample.k = k;
+      const Eigen::Vector2d feature = sample.pixel + k * sample.d_nr * sample.normal;
+      const double d_fb = (m + std::abs(k)) * sample.d_nr;
+      sample.foreground_pixel = feature + d_fb * sample.normal;
+      sample.background_pixel = feature - d_fb * sample.normal;
+      const Projection f = project(context, sample.foreground_pixel);
+      const Projection b = project(context, sample.background_pixel);
+      sample.pair = {f.vertex, b.vertex, 1.0 / (std::abs(k) * sample.d_nr + 0.1)};
+      if (f.vertex < 0)
+        sample.dropped_because = "the foreground point misses the mesh";
+      else if (b.vertex < 0)
+        sample.dropped_because = "the background point misses the mesh";
+      else if (f.vertex == b.vertex)
+        sample.dropped_because = "the foreground and background points project to the same vertex";
+      else if ((*context.component_of_vertex)[f.vertex] != (*context.component_of_vertex)[b.vertex])
+        sample.dropped_because = "the foreground and background points lie on different components";
+      else
+        sample.used = true;
+      samples.push_back(sample);
+    }
+  }
+  return samples;
+}
+
+std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples) {
+  std::vector<VertexPair> pairs;
+  for (const StrokeSample& s : samples)
+    if (s.used) pairs.push_back(s.pair);
+  return pairs;
+}
+
+void restrict_pairs(std::vector<StrokeSample>& samples, const std::vector<char>& vertex_allowed,
+                    const std::string& reason) {
+  for (StrokeSample& s : samples)
+    if (s.used && (!vertex_allowed[s.pair.foreground] || !vertex_allowed[s.pair.background])) {
+      s.used = false;
+      s.dropped_because = reason;
+    }
+}
+
+}  // namespace icutter
