@@ -1,12 +1,13 @@
-#include "icutter/cutfile.h"
-#include "icutter/demo.h"
 #include "icutter/session.h"
-#include "icutter/simulate.h"
-#include "icutter/status.h"
 
 #include <gtest/gtest.h>
 
 #include <set>
+
+#include "icutter/cutfile.h"
+#include "icutter/demo.h"
+#include "icutter/simulate.h"
+#include "icutter/status.h"
 
 namespace icutter {
 namespace {
@@ -23,7 +24,7 @@ double iou(const std::vector<int>& labels, int label, const std::vector<int>& tr
 
 class DemoTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { demo_ = new DemoShape(demo_shape(72)); }
+  static void SetUpTestSuite() { demo_ = new DemoShape(demo_shape(96)); }
   static void TearDownTestSuite() { delete demo_; }
   static DemoShape* demo_;
 };
@@ -31,10 +32,10 @@ DemoShape* DemoTest::demo_ = nullptr;
 
 TEST_F(DemoTest, HasAPartPerLimbAndACutForEach) {
   EXPECT_GT(demo_->mesh.vertex_count(), 5000);
-  EXPECT_EQ(demo_->part_names.size(), 10u);
+  EXPECT_EQ(demo_->part_names.size(), 9u);
   EXPECT_EQ(demo_->cuts.cuts.size(), 8u);  // ears, tail, four legs, head
   std::set<int> parts(demo_->part_of_face.begin(), demo_->part_of_face.end());
-  EXPECT_EQ(parts.size(), 10u);
+  EXPECT_EQ(parts.size(), 9u);
 }
 
 TEST_F(DemoTest, EachStrokeAlongAJunctionCutsOffThatPart) {
@@ -79,11 +80,29 @@ TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {
   CutResult normal = session.cut(request);
   request.flip = true;
   CutResult flipped = session.cut(request);
-  EXPECT_EQ(normal.part_triangles.size() + flipped.part_triangles.size(), static_cast<std::size_t>(session.mesh().face_count()));
+  EXPECT_EQ(normal.part_triangles.size() + flipped.part_triangles.size(),
+            static_cast<std::size_t>(session.mesh().face_count()));
   request.flip = false;
-  request.isoline = normal.chosen == 3 ? 4 : 3;
+  // Another valid isoline is honoured; an invalid one is a clear error.
+  int other_valid = 0, invalid = 0;
+  for (const auto& c : normal.candidates) {
+    if (c.valid && c.index != normal.chosen && !other_valid) other_valid = c.index;
+    if (!c.valid && !invalid) invalid = c.index;
+  }
+  ASSERT_GT(other_valid, 0);
+  request.isoline = other_valid;
   CutResult other = session.cut(request);
-  EXPECT_EQ(other.chosen, request.isoline);
+  EXPECT_EQ(other.chosen, other_valid);
+  EXPECT_NE(other.part_triangles, normal.part_triangles);
+  if (invalid) {
+    request.isoline = invalid;
+    try {
+      session.cut(request);
+      ADD_FAILURE() << "isoline " << invalid << " should not split the segment";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.status(), Status::NoUsableIsoline);
+    }
+  }
 }
 
 TEST_F(DemoTest, CutFileRoundTripsAndGivesTheSameLabels) {
@@ -135,7 +154,8 @@ TEST(CutFile, WrongKeysNameThemselves) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
     }
   };
-  const char* camera = R"("camera": {"width": 100, "height": 100, "eye": [0,0,3], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40})";
+  const char* camera =
+      R"("camera": {"width": 100, "height": 100, "eye": [0,0,3], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40})";
   expect_error(R"({"strokes": []})", "camera");
   expect_error((std::string("{") + camera + "}").c_str(), "strokes");
   expect_error((std::string("{") + camera + R"(, "strokes": [[[1, "a"]]]})").c_str(), "strokes[0][0]");
@@ -145,7 +165,8 @@ TEST(CutFile, WrongKeysNameThemselves) {
   expect_error(R"({"version": 2, "cuts": []})", "version");
   expect_error(R"({"cuts": {}})", "cuts");
   // Unknown keys are ignored.
-  CutFile ok = parse_cut_file(nlohmann::json::parse(std::string("{") + camera + R"(, "strokes": [], "colour": "red"})"));
+  CutFile ok =
+      parse_cut_file(nlohmann::json::parse(std::string("{") + camera + R"(, "strokes": [], "colour": "red"})"));
   EXPECT_EQ(ok.cuts.size(), 1u);
 }
 

@@ -1,14 +1,14 @@
 #include "commands.h"
 
-#include "icutter/cutfile.h"
-#include "icutter/demo.h"
-#include "icutter/session.h"
-#include "icutter/status.h"
-
 #include <fmt/core.h>
 
 #include <chrono>
 #include <filesystem>
+
+#include "icutter/cutfile.h"
+#include "icutter/demo.h"
+#include "icutter/session.h"
+#include "icutter/status.h"
 
 namespace icutter::cli {
 
@@ -33,7 +33,8 @@ auto about(const std::string& file, const std::string& prefix, F&& f) {
 int run_cut(const CutCommand& command) {
   auto start = std::chrono::steady_clock::now();
   LoadReport report;
-  Mesh mesh = about(command.mesh, "cannot load the mesh: ", [&] { return load_mesh(command.mesh, command.load, &report); });
+  Mesh mesh =
+      about(command.mesh, "cannot load the mesh: ", [&] { return load_mesh(command.mesh, command.load, &report); });
   const double load_ms = ms_since(start);
   CutFile cuts = about(command.strokes, "", [&] { return read_cut_file(command.strokes); });
   std::optional<FieldMethod> method;
@@ -52,9 +53,9 @@ int run_cut(const CutCommand& command) {
   const PrecomputeTimings& pre = session.precompute_timings();
   const Mesh& m = session.mesh();
   if (!command.quiet)
-    fmt::print("mesh: {} vertices, {} triangles ({} input faces), {} components; load {:.0f} ms, precompute {:.0f} ms\n",
-               m.vertex_count(), m.face_count(), m.input_face_count, session.geometry().components.count, load_ms,
-               pre.total);
+    fmt::print(
+        "mesh: {} vertices, {} triangles ({} input faces), {} components; load {:.0f} ms, precompute {:.0f} ms\n",
+        m.vertex_count(), m.face_count(), m.input_face_count, session.geometry().components.count, load_ms, pre.total);
 
   nlohmann::json cut_results = nlohmann::json::array();
   for (std::size_t c = 0; c < cuts.cuts.size(); ++c) {
@@ -65,12 +66,13 @@ int run_cut(const CutCommand& command) {
     nlohmann::json j = cut_result_json(session, result, label);
     j["method"] = field_method_name(request.method);
     if (!command.quiet)
-      fmt::print("cut {}: isoline {} of {}, part {} = {} faces, {:.1f}% of the segment's area; {:.1f} ms "
-                 "(sampling {:.1f}, field {:.1f}, isolines {:.1f}){}\n",
-                 c + 1, result.chosen, result.candidates.size(), label, j["part"]["faces"].get<int>(),
-                 100 * result.part_area / result.segment_area, result.timings.total, result.timings.sampling,
-                 result.timings.field, result.timings.isolines,
-                 result.timings.factor > 0 ? fmt::format(" + factorization {:.0f} ms", result.timings.factor) : "");
+      fmt::print(
+          "cut {}: isoline {} of {}, part {} = {} faces, {:.1f}% of the segment's area; {:.1f} ms "
+          "(sampling {:.1f}, field {:.1f}, isolines {:.1f}){}\n",
+          c + 1, result.chosen, result.candidates.size(), label, j["part"]["faces"].get<int>(),
+          100 * result.part_area / result.segment_area, result.timings.total, result.timings.sampling,
+          result.timings.field, result.timings.isolines,
+          result.timings.factor > 0 ? fmt::format(" + factorization {:.0f} ms", result.timings.factor) : "");
     cut_results.push_back(std::move(j));
   }
 
@@ -85,33 +87,34 @@ int run_cut(const CutCommand& command) {
         RowMatrixX3d V;
         RowMatrixX3i F;
         session.split_mesh().part(label, command.cap, V, F);
-        write_mesh((std::filesystem::path(command.parts) / fmt::format("part_{}.{}", label, command.parts_format)).string(),
-                   V, F);
+        write_mesh(
+            (std::filesystem::path(command.parts) / fmt::format("part_{}.{}", label, command.parts_format)).string(), V,
+            F);
       }
     });
   }
   if (!command.json.empty()) {
-    nlohmann::json out = {
-        {"mesh",
-         {{"vertices", m.vertex_count()},
-          {"faces", m.input_face_count},
-          {"triangles", m.face_count()},
-          {"components", session.geometry().components.count}}},
-        {"timings_ms",
-         {{"load", load_ms},
-          {"precompute", pre.total},
-          {"geometry", pre.geometry},
-          {"laplacian", pre.laplacian},
-          {"factor", pre.factor},
-          {"raycast", pre.raycast}}},
-        {"labels", session.label_count()},
-        {"cuts", cut_results}};
+    nlohmann::json out = {{"mesh",
+                           {{"vertices", m.vertex_count()},
+                            {"faces", m.input_face_count},
+                            {"triangles", m.face_count()},
+                            {"components", session.geometry().components.count}}},
+                          {"timings_ms",
+                           {{"load", load_ms},
+                            {"precompute", pre.total},
+                            {"geometry", pre.geometry},
+                            {"laplacian", pre.laplacian},
+                            {"factor", pre.factor},
+                            {"raycast", pre.raycast}}},
+                          {"labels", session.label_count()},
+                          {"cuts", cut_results}};
     about(command.json, "", [&] { write_file_atomic(command.json, out.dump(1) + "\n"); });
   }
   if (!command.quiet) {
     if (!command.labels.empty()) fmt::print("labels: {}\n", command.labels);
     if (!command.json.empty()) fmt::print("result: {}\n", command.json);
-    if (!command.parts.empty()) fmt::print("parts: {}/part_0..{}.{}\n", command.parts, session.label_count() - 1, command.parts_format);
+    if (!command.parts.empty())
+      fmt::print("parts: {}/part_0..{}.{}\n", command.parts, session.label_count() - 1, command.parts_format);
   }
   return 0;
 }
@@ -131,8 +134,8 @@ int run_demo(const DemoCommand& command) {
   const std::string truth_path = (out / "demo_truth.seg").string();
   about(truth_path, "", [&] { write_seg(truth_path, truth); });
   if (!command.quiet)
-    fmt::print("demo: {} ({} vertices, {} parts), {} ({} cuts), ground truth {}\n", mesh_path,
-               demo.mesh.vertex_count(), demo.part_names.size(), cuts_path, demo.cuts.cuts.size(), truth_path);
+    fmt::print("demo: {} ({} vertices, {} parts), {} ({} cuts), ground truth {}\n", mesh_path, demo.mesh.vertex_count(),
+               demo.part_names.size(), cuts_path, demo.cuts.cuts.size(), truth_path);
   CutCommand cut;
   cut.mesh = mesh_path;
   cut.strokes = cuts_path;

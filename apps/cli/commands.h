@@ -1,10 +1,10 @@
 // The icutter commands; main.cpp only parses the command line and maps errors to exit codes.
 #pragma once
 
-#include "icutter/io.h"
-
 #include <optional>
 #include <string>
+
+#include "icutter/io.h"
 
 namespace icutter::cli {
 

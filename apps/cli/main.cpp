@@ -1,15 +1,13 @@
 // icutter: cut semantic parts out of triangle meshes with rough strokes.
 // Exit status: 0 success, 1 bad input or the cut cannot be made, 2 usage error.
-#include "commands.h"
-
-#include "icutter/status.h"
-
-#include <CLI/CLI.hpp>
-
 #include <fmt/core.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+
+#include "commands.h"
+#include "icutter/status.h"
 
 int main(int argc, char** argv) {
   using namespace icutter::cli;
@@ -31,7 +29,8 @@ int main(int argc, char** argv) {
   cut_app->add_option("--parts-format", cut.parts_format, "Format of the part meshes")
       ->check(CLI::IsMember({"obj", "ply"}));
   cut_app->add_flag("--cap", cut.cap, "Close the holes a cut leaves in each part (for 3D printing)");
-  cut_app->add_option("--method", cut.method, "Field: icutter (fast, default), icutter-per-pair (the paper's way), naive")
+  cut_app
+      ->add_option("--method", cut.method, "Field: icutter (fast, default), icutter-per-pair (the paper's way), naive")
       ->check(CLI::IsMember({"icutter", "icutter-per-pair", "naive"}));
   cut_app->add_option("--weld", weld, "Weld exactly coincident vertices: auto (triangle soups), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
@@ -53,7 +52,9 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-  cut.load.weld = weld == "on" ? icutter::WeldMode::On : weld == "off" ? icutter::WeldMode::Off : icutter::WeldMode::Auto;
+  cut.load.weld = weld == "on"    ? icutter::WeldMode::On
+                  : weld == "off" ? icutter::WeldMode::Off
+                                  : icutter::WeldMode::Auto;
   try {
     if (*cut_app) return run_cut(cut);
     if (*demo_app) return run_demo(demo);

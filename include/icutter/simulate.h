@@ -3,13 +3,13 @@
 // built-in cut file, the tests and the benchmark evaluation.
 #pragma once
 
+#include <optional>
+#include <vector>
+
 #include "icutter/camera.h"
 #include "icutter/geometry.h"
 #include "icutter/raycast.h"
 #include "icutter/stroke.h"
-
-#include <optional>
-#include <vector>
 
 namespace icutter {
 
@@ -21,12 +21,13 @@ std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTo
 struct StrokeSimulation {
   int width = 800, height = 600;
   double fov_y_deg = 40;
-  double fill = 0.45;          // the loop's extent as a fraction of the image height
+  double fill = 0.45;      // the loop's extent as a fraction of the image height
+  double max_edge_px = 5;  // zoom no closer than mean mesh edges of this many pixels
   // Roughening, all 0 for a clean stroke along the visible boundary.
   unsigned seed = 0;
-  double offset_px = 0;        // a constant shift off the boundary, across the stroke
-  double wobble_px = 0;        // amplitude of a low-frequency wobble across the stroke
-  double end_change = 0;       // each end cut short (< 0) or overshooting (> 0), fraction of length
+  double offset_px = 0;   // a constant shift off the boundary, across the stroke
+  double wobble_px = 0;   // amplitude of a low-frequency wobble across the stroke
+  double end_change = 0;  // each end cut short (< 0) or overshooting (> 0), fraction of length
 };
 
 struct SimulatedStroke {

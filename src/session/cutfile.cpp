@@ -1,9 +1,9 @@
 #include "icutter/cutfile.h"
 
-#include "icutter/status.h"
-
 #include <fstream>
 #include <sstream>
+
+#include "icutter/status.h"
 
 namespace icutter {
 
@@ -63,15 +63,20 @@ CutSpec parse_cut(const json& j, const std::string& where) {
   return spec;
 }
 
-json point_json(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
+json point_json(const Eigen::Vector3d& p) {
+  return json::array({p.x(), p.y(), p.z()});
+}
 
 }  // namespace
 
 const char* field_method_name(FieldMethod method) {
   switch (method) {
-    case FieldMethod::Fast: return "icutter";
-    case FieldMethod::PerPair: return "icutter-per-pair";
-    case FieldMethod::Naive: return "naive";
+    case FieldMethod::Fast:
+      return "icutter";
+    case FieldMethod::PerPair:
+      return "icutter-per-pair";
+    case FieldMethod::Naive:
+      return "naive";
   }
   return "icutter";
 }
@@ -91,7 +96,8 @@ CutFile parse_cut_file(const json& j) {
       bad("version", "must be 1");
     const json& cuts = j["cuts"];
     if (!cuts.is_array()) bad("cuts", "must be an array");
-    for (std::size_t c = 0; c < cuts.size(); ++c) file.cuts.push_back(parse_cut(cuts[c], "cuts[" + std::to_string(c) + "]"));
+    for (std::size_t c = 0; c < cuts.size(); ++c)
+      file.cuts.push_back(parse_cut(cuts[c], "cuts[" + std::to_string(c) + "]"));
   } else {
     file.cuts.push_back(parse_cut(j, ""));
   }

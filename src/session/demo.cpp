@@ -4,15 +4,14 @@
 #include "icutter/demo.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
 
 #include "icutter/geometry.h"
 #include "icutter/io.h"
 #include "icutter/raycast.h"
 #include "icutter/simulate.h"
-
-#include <algorithm>
-#include <cmath>
-#include <unordered_map>
 
 namespace icutter {
 
@@ -42,20 +41,20 @@ double primitive_distance(const Primitive& p, const Vec3& x) {
 std::vector<Primitive> creature() {
   std::vector<Primitive> parts;
   parts.push_back({"body", Vec3(1.0, 0.55, 0.55), Vec3::Zero(), 0, true});
-  parts.push_back({"head", Vec3(1.35, 0.55, 0), Vec3(1.35, 0.55, 0), 0.42});
+  parts.push_back({"head", Vec3(1.0, 0.38, 0), Vec3(1.0, 0.38, 0), 0.4});
   for (int side : {-1, 1}) {
     parts.push_back({side < 0 ? "front_left_leg" : "front_right_leg", Vec3(0.55, -0.25, 0.28 * side),
-                     Vec3(0.6, -1.15, 0.34 * side), 0.16});
+                     Vec3(0.6, -1.15, 0.34 * side), 0.17});
   }
   for (int side : {-1, 1}) {
     parts.push_back({side < 0 ? "back_left_leg" : "back_right_leg", Vec3(-0.55, -0.25, 0.28 * side),
-                     Vec3(-0.62, -1.15, 0.34 * side), 0.16});
+                     Vec3(-0.62, -1.15, 0.34 * side), 0.17});
   }
   for (int side : {-1, 1}) {
-    parts.push_back({side < 0 ? "left_ear" : "right_ear", Vec3(1.3, 0.85, 0.2 * side), Vec3(1.25, 1.25, 0.3 * side),
-                     0.1});
+    parts.push_back(
+        {side < 0 ? "left_ear" : "right_ear", Vec3(0.97, 0.7, 0.17 * side), Vec3(0.9, 1.12, 0.27 * side), 0.12});
   }
-  parts.push_back({"tail", Vec3(-0.85, 0.1, 0), Vec3(-1.75, 0.55, 0), 0.1});
+  parts.push_back({"tail", Vec3(-0.85, 0.1, 0), Vec3(-1.75, 0.55, 0), 0.12});
   return parts;
 }
 
@@ -105,7 +104,8 @@ Mesh march(const std::function<double(const Vec3&)>& sdf, const Vec3& lo, const 
     if (a != b && b != c && a != c) faces.push_back({a, b, c});
   };
   // The cube's corners and its six tetrahedra around the diagonal 0-6.
-  static const int corner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  static const int corner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                   {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
   static const int tets[6][4] = {{0, 5, 1, 6}, {0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6}, {0, 7, 4, 6}, {0, 4, 5, 6}};
   for (int k = 0; k + 1 < nz; ++k)
     for (int j = 0; j + 1 < ny; ++j)
@@ -139,7 +139,8 @@ Mesh march(const std::function<double(const Vec3&)>& sdf, const Vec3& lo, const 
   std::vector<std::array<double, 3>> points(vertices.size());
   for (std::size_t v = 0; v < vertices.size(); ++v) points[v] = {vertices[v].x(), vertices[v].y(), vertices[v].z()};
   std::vector<std::vector<std::size_t>> polygons(faces.size());
-  for (std::size_t f = 0; f < faces.size(); ++f) polygons[f] = {std::size_t(faces[f][0]), std::size_t(faces[f][1]), std::size_t(faces[f][2])};
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    polygons[f] = {std::size_t(faces[f][0]), std::size_t(faces[f][1]), std::size_t(faces[f][2])};
   return mesh_from_polygons(points, polygons, /*weld=*/false);
 }
 
@@ -174,7 +175,7 @@ void relax(Mesh& mesh, const std::function<double(const Vec3&)>& sdf, int iterat
 DemoShape demo_shape(int resolution) {
   const std::vector<Primitive> parts = creature();
   auto sdf = [&](const Vec3& x) { return creature_distance(parts, x); };
-  const Vec3 lo(-2.0, -1.45, -0.75), hi(1.95, 1.5, 0.75);
+  const Vec3 lo(-2.0, -1.45, -0.75), hi(1.6, 1.4, 0.75);
   const double cell = (hi - lo).maxCoeff() / resolution;
   DemoShape demo;
   demo.mesh = march(sdf, lo, hi, cell);
@@ -182,8 +183,10 @@ DemoShape demo_shape(int resolution) {
   for (const Primitive& p : parts) demo.part_names.push_back(p.name);
   demo.part_of_face.resize(demo.mesh.face_count());
   for (int f = 0; f < demo.mesh.face_count(); ++f) {
-    const Vec3 c = (demo.mesh.V.row(demo.mesh.F(f, 0)) + demo.mesh.V.row(demo.mesh.F(f, 1)) +
-                    demo.mesh.V.row(demo.mesh.F(f, 2))).transpose() / 3.0;
+    const Vec3 c =
+        (demo.mesh.V.row(demo.mesh.F(f, 0)) + demo.mesh.V.row(demo.mesh.F(f, 1)) + demo.mesh.V.row(demo.mesh.F(f, 2)))
+            .transpose() /
+        3.0;
     int best = 0;
     double best_d = primitive_distance(parts[0], c);
     for (std::size_t i = 1; i < parts.size(); ++i) {
@@ -196,10 +199,11 @@ DemoShape demo_shape(int resolution) {
   // and the ears are cut first. One cut per limb, ears first, the head last.
   const MeshGeometry geometry = compute_geometry(demo.mesh);
   const RayCaster raycaster(demo.mesh);
-  const std::vector<std::string> order = {"left_ear",       "right_ear",     "tail",          "front_left_leg",
+  const std::vector<std::string> order = {"left_ear",        "right_ear",     "tail",           "front_left_leg",
                                           "front_right_leg", "back_left_leg", "back_right_leg", "head"};
   for (const std::string& name : order) {
-    const int id = static_cast<int>(std::find(demo.part_names.begin(), demo.part_names.end(), name) - demo.part_names.begin());
+    const int id =
+        static_cast<int>(std::find(demo.part_names.begin(), demo.part_names.end(), name) - demo.part_names.begin());
     std::vector<char> mask(demo.mesh.face_count(), 0);
     for (int f = 0; f < demo.mesh.face_count(); ++f) mask[f] = demo.part_of_face[f] == id;
     auto loops = part_boundary_loops(demo.mesh, geometry.topology, mask);

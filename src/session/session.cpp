@@ -1,11 +1,11 @@
 #include "icutter/session.h"
 
-#include "icutter/status.h"
-
 #include <algorithm>
 #include <chrono>
 #include <map>
 #include <sstream>
+
+#include "icutter/status.h"
 
 namespace icutter {
 
@@ -131,7 +131,7 @@ CutResult CutSession::cut(const CutRequest& request) {
   for (const auto& [label, count] : votes)
     if (count > votes[result.segment]) result.segment = label;
   const Segment& seg = segment(result.segment);
-  if (!seg.factor_reported) {
+  if (!seg.factor_reported) {  // a new segment's factorization is reported apart from the stroke
     result.timings.factor = seg.factor_ms;
     segments_[result.segment]->factor_reported = true;
   }
@@ -142,7 +142,7 @@ CutResult CutSession::cut(const CutRequest& request) {
       s.dropped_because = "the foreground and background points lie on different components";
     }
   result.pairs = used_pairs(result.samples);
-  result.timings.sampling = ms_since(t);
+  result.timings.sampling = ms_since(t) - result.timings.factor;
   if (result.pairs.empty()) {
     std::map<std::string, int> reasons;
     for (const StrokeSample& s : result.samples) ++reasons[s.dropped_because];
@@ -156,9 +156,15 @@ CutResult CutSession::cut(const CutRequest& request) {
   // 3.2 field
   t = std::chrono::steady_clock::now();
   switch (request.method) {
-    case FieldMethod::Fast: result.field = seg.solver->averaged_field(result.pairs); break;
-    case FieldMethod::PerPair: result.field = per_pair_field(seg.laplacian, result.pairs); break;
-    case FieldMethod::Naive: result.field = naive_field(seg.laplacian, result.pairs); break;
+    case FieldMethod::Fast:
+      result.field = seg.solver->averaged_field(result.pairs);
+      break;
+    case FieldMethod::PerPair:
+      result.field = per_pair_field(seg.laplacian, result.pairs);
+      break;
+    case FieldMethod::Naive:
+      result.field = naive_field(seg.laplacian, result.pairs);
+      break;
   }
   result.timings.field = ms_since(t);
 
@@ -171,7 +177,8 @@ CutResult CutSession::cut(const CutRequest& request) {
     if (request.isoline < 1 || request.isoline > static_cast<int>(result.candidates.size()))
       throw Error(Status::InvalidCutFile, "isoline must be between 1 and " + std::to_string(result.candidates.size()));
     if (!result.candidates[request.isoline - 1].valid)
-      throw Error(Status::NoUsableIsoline, "isoline " + std::to_string(request.isoline) + " does not split the segment");
+      throw Error(Status::NoUsableIsoline,
+                  "isoline " + std::to_string(request.isoline) + " does not split the segment");
     result.chosen = request.isoline;
   } else {
     result.chosen = choose_isoline(result.candidates);
@@ -218,6 +225,8 @@ int CutSession::apply(const CutResult& result) {
   return label;
 }
 
-std::vector<int> CutSession::input_face_labels() const { return icutter::input_face_labels(mesh_, triangle_labels_); }
+std::vector<int> CutSession::input_face_labels() const {
+  return icutter::input_face_labels(mesh_, triangle_labels_);
+}
 
 }  // namespace icutter

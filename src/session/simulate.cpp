@@ -1,7 +1,7 @@
 #include "icutter/simulate.h"
 
 #include <Eigen/Eigenvalues>
-
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -70,42 +70,64 @@ std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeome
   centre /= n;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   double radius = 0;
-  for (const auto& p : points) cov += (p - centre) * (p - centre).transpose(), radius = std::max(radius, (p - centre).norm());
+  for (const auto& p : points)
+    cov += (p - centre) * (p - centre).transpose(), radius = std::max(radius, (p - centre).norm());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // the loop's plane normal
   const Eigen::Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
-  const double distance = radius / std::tan(options.fov_y_deg * M_PI / 360.0) / options.fill;
   const double tolerance = 2.5 * geometry.mean_edge_length;
+  // A hand draws smoothly: a moving average over the loop's zig-zag of mesh edges.
+  std::vector<Eigen::Vector3d> smooth(n);
+  const int half = std::min(3, (n - 1) / 2);
+  for (int k = 0; k < n; ++k) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int d = -half; d <= half; ++d) sum += points[((k + d) % n + n) % n];
+    smooth[k] = sum / (2 * half + 1);
+  }
 
   std::optional<SimulatedStroke> best;
   int best_visible = 0;
-  for (int elevation : {0, 25, -25}) {
-    for (int step = 0; step < 12; ++step) {
-      const double angle = step * M_PI / 6;
-      const double el = elevation * M_PI / 180;
-      const Eigen::Vector3d dir =
-          (std::cos(el) * (std::cos(angle) * u + std::sin(angle) * v) + std::sin(el) * axis).normalized();
-      const Eigen::Vector3d eye = centre + distance * dir;
-      Camera camera = Camera::look_at(options.width, options.height, eye, centre, axis, options.fov_y_deg);
-      std::vector<char> visible(n, 0);
-      std::vector<Eigen::Vector2d> pixels(n);
-      for (int k = 0; k < n; ++k) {
-        auto px = camera.project(points[k]);
-        if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
-        pixels[k] = *px;
-        auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
-        visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
+  for (double fill : {options.fill, options.fill / 2}) {
+    // Close enough that the loop fills the view, but not so close that mesh edges grow
+    // past max_edge_px: the sampling window (25 to 50 px) must span several edges.
+    const double tan_half = std::tan(options.fov_y_deg * M_PI / 360.0);
+    const double distance = std::max(radius / tan_half / fill,
+                                     geometry.mean_edge_length * options.height / (2 * tan_half * options.max_edge_px));
+    for (int elevation : {0, 25, -25}) {
+      for (int step = 0; step < 12; ++step) {
+        const double angle = step * M_PI / 6;
+        const double el = elevation * M_PI / 180;
+        const Eigen::Vector3d dir =
+            (std::cos(el) * (std::cos(angle) * u + std::sin(angle) * v) + std::sin(el) * axis).normalized();
+        const Eigen::Vector3d eye = centre + distance * dir;
+        // A camera inside the mesh sees the back of a face first: no view.
+        if (auto hit = raycaster.first_hit({eye, -dir})) {
+          const Eigen::Vector3d a = mesh.V.row(mesh.F(hit->face, 0)), b = mesh.V.row(mesh.F(hit->face, 1)),
+                                c = mesh.V.row(mesh.F(hit->face, 2));
+          if ((b - a).cross(c - a).dot(-dir) > 0) continue;
+        }
+        Camera camera = Camera::look_at(options.width, options.height, eye, centre, axis, options.fov_y_deg);
+        std::vector<char> visible(n, 0);
+        std::vector<Eigen::Vector2d> pixels(n);
+        for (int k = 0; k < n; ++k) {
+          auto px = camera.project(smooth[k]);
+          if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
+          pixels[k] = *px;
+          auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
+          visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
+        }
+        auto [start, length] = longest_run(visible);
+        if (length <= best_visible || length < 4) continue;
+        Stroke stroke;
+        for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
+        double pixel_length = 0;
+        for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
+        if (pixel_length < 40) continue;
+        best_visible = length;
+        best = SimulatedStroke{camera, stroke, double(length) / n};
       }
-      auto [start, length] = longest_run(visible);
-      if (length <= best_visible || length < 4) continue;
-      Stroke stroke;
-      for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
-      double pixel_length = 0;
-      for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
-      if (pixel_length < 40) continue;
-      best_visible = length;
-      best = SimulatedStroke{camera, stroke, double(length) / n};
     }
+    if (best) break;
   }
   if (!best) return best;
   // Roughening: offset and wobble across the stroke, ends trimmed or extended.
@@ -117,7 +139,8 @@ std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeome
     } else if (options.end_change > 0) {
       const Eigen::Vector2d d0 = (s[0] - s[2]).normalized(), d1 = (s.back() - s[s.size() - 3]).normalized();
       const double step = (s[1] - s[0]).norm() + 1;
-      for (std::size_t k = 0; k < cut; ++k) s.insert(s.begin(), s.front() + step * d0), s.push_back(s.back() + step * d1);
+      for (std::size_t k = 0; k < cut; ++k)
+        s.insert(s.begin(), s.front() + step * d0), s.push_back(s.back() + step * d1);
     }
   }
   if (options.offset_px != 0 || options.wobble_px != 0) {
