@@ -1,0 +1,108 @@
+// Stroke sampling (paper 3.1) on a shape with a known concave crease.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "icutter/geometry.h"
+#include "icutter/raycast.h"
+#include "icutter/shapes.h"
+#include "icutter/stroke.h"
+
+namespace icutter {
+namespace {
+
+// A valley z = 0.3 * sqrt(x^2 + 0.01) - ... seen from above: concave along x = 0.
+struct Valley {
+  Mesh mesh = grid_surface(121, 2.0, [](double x, double) { return 0.4 * std::sqrt(x * x + 0.003); });
+  MeshGeometry geometry = compute_geometry(mesh);
+  RayCaster raycaster{mesh};
+  // Looking straight down at the valley: x to the right in the image, y up the image.
+  Camera camera = Camera::look_at(400, 400, {0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 40);
+  SamplingContext context() const {
+    return {&camera, &raycaster, &geometry.curvatures.kmin, &geometry.concave, &geometry.components.of_vertex};
+  }
+  double pixel_of_x(double x) const { return camera.project({x, 0, 0.4 * std::sqrt(x * x + 0.003)})->x(); }
+};
+
+TEST(Sampling, ResamplesEveryFivePixels) {
+  auto points = resample_polyline({{0, 0}, {12, 0}, {12, 13}}, 5);
+  ASSERT_EQ(points.size(), 6u);  // arc length 25: 0, 5, 10, 15, 20, 25
+  EXPECT_NEAR(points[2].x(), 10, 1e-12);
+  EXPECT_NEAR(points[3].x(), 12, 1e-12);
+  EXPECT_NEAR(points[3].y(), 3, 1e-12);
+  EXPECT_NEAR(points[5].y(), 13, 1e-12);
+  EXPECT_EQ(resample_polyline({{1, 1}, {1, 1}}, 5).size(), 1u);
+  EXPECT_TRUE(resample_polyline({}, 5).empty());
+  EXPECT_EQ(resample_polyline({{0, 0}, {NAN, 1}, {10, 0}}, 5).size(), 3u);
+}
+
+TEST(Sampling, TheValleyIsConcave) {
+  Valley v;
+  int concave_on_crease = 0, crease = 0;
+  for (int i = 0; i < v.mesh.vertex_count(); ++i) {
+    const double x = v.mesh.V(i, 0), y = v.mesh.V(i, 1);
+    if (std::abs(x) < 1e-9 && std::abs(y) < 0.8) {
+      ++crease;
+      concave_on_crease += v.geometry.concave[i];
+      EXPECT_LT(v.geometry.curvatures.kmin[i], 0);
+    }
+  }
+  EXPECT_EQ(concave_on_crease, crease);
+}
+
+TEST(Sampling, FeaturePointMovesOntoTheCrease) {
+  Valley v;
+  // A vertical stroke 8 px right of the crease (the image's x = crease + 8).
+  const double crease_px = v.pixel_of_x(0);
+  Stroke stroke;
+  for (double py = 120; py <= 280; py += 2) stroke.emplace_back(crease_px + 8, py);
+  auto samples = sample_strokes({stroke}, v.context());
+  ASSERT_GT(samples.size(), 25u);
+  int on_crease = 0, used = 0;
+  for (const StrokeSample& s : samples) {
+    ASSERT_TRUE(s.used) << s.dropped_because;
+    ++used;
+    // The window point S_k lies on the crease (within one window step).
+    const double feature_x = s.pixel.x() + s.k * s.d_nr * s.normal.x();
+    on_crease += std::abs(feature_x - crease_px) <= s.d_nr;
+    EXPECT_NE(s.k, 0);
+    EXPECT_DOUBLE_EQ(s.pair.mu, 1.0 / (std::abs(s.k) * s.d_nr + 0.1));
+    // Foreground and background fall on opposite sides of the crease, (m + |k|) d_nr away.
+    const double xf = v.mesh.V(s.pair.foreground, 0), xb = v.mesh.V(s.pair.background, 0);
+    EXPECT_LT(xf * xb, 0) << "xf " << xf << " xb " << xb;
+    EXPECT_NEAR((s.foreground_pixel - s.background_pixel).norm(), 2 * (5 + std::abs(s.k)) * s.d_nr, 1e-9);
+  }
+  EXPECT_GE(on_crease, used * 9 / 10);
+}
+
+TEST(Sampling, NoFeatureRuleKeepsTheStrokePoint) {
+  Valley v;
+  Stroke stroke;
+  for (double py = 150; py <= 250; py += 5) stroke.emplace_back(v.pixel_of_x(0) + 8, py);
+  SamplingOptions options;
+  options.feature_rule = FeaturePointRule::None;
+  for (const StrokeSample& s : sample_strokes({stroke}, v.context(), options)) {
+    EXPECT_EQ(s.k, 0);
+    EXPECT_DOUBLE_EQ(s.pair.mu, 10.0);
+  }
+}
+
+TEST(Sampling, PairsOffTheMeshAreDroppedWithAReason) {
+  Valley v;
+  // A stroke along the mesh's right border: the foreground side misses.
+  const double border_px = v.camera.project({1.0, 0, 0.4})->x();
+  Stroke stroke;
+  for (double py = 150; py <= 250; py += 5) stroke.emplace_back(border_px - 2, py);
+  auto samples = sample_strokes({stroke}, v.context());
+  int dropped = 0;
+  for (const StrokeSample& s : samples)
+    dropped += !s.used && s.dropped_because.find("misses the mesh") != std::string::npos;
+  EXPECT_EQ(dropped, static_cast<int>(samples.size()));
+  // A single point has no direction.
+  auto one = sample_strokes({{{200, 200}}}, v.context());
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_FALSE(one[0].used);
+}
+
+}  // namespace
+}  // namespace icutter
