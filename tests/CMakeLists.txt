@@ -17,3 +17,6 @@ endfunction()
 foreach(stage mesh io geometry field stroke cut session)
   icutter_test(${stage})
 endforeach()
+
+# The command line as scripts use it.
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:icutter_cli>)

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# The icutter command as a script would use it (FORMATS.md contract): outputs, exit codes
+# and one-line errors. Usage: cli_test.sh ICUTTER_BINARY
+set -u
+BIN=$1
+DIR=$(mktemp -d)
+trap 'rm -rf "$DIR"' EXIT
+passed=0
+failed=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAILED: $name"; fi
+}
+expect_exit() {  # expect_exit CODE PATTERN -- command...
+  local code=$1 pattern=$2
+  shift 3
+  "$@" > "$DIR/out" 2> "$DIR/err"
+  local got=$?
+  [ "$got" -eq "$code" ] || { echo "  exit $got, wanted $code: $*"; cat "$DIR/err"; return 1; }
+  [ -z "$pattern" ] || grep -qE "$pattern" "$DIR/err" || { echo "  stderr lacks /$pattern/:"; cat "$DIR/err"; return 1; }
+}
+
+# The demo writes a mesh, a cut file, labels, a result and parts.
+check "demo runs" expect_exit 0 "" -- "$BIN" demo --out "$DIR/demo" --resolution 64 -q
+check "demo files" test -s "$DIR/demo/demo.obj" -a -s "$DIR/demo/demo_cuts.json" -a -s "$DIR/demo/demo.seg" -a -s "$DIR/demo/parts/part_0.obj"
+MESH=$DIR/demo/demo.obj
+CUTS=$DIR/demo/demo_cuts.json
+faces=$(grep -c '^f ' "$MESH")
+
+check "cut with every output" expect_exit 0 "" -- "$BIN" cut "$MESH" --strokes "$CUTS" --labels "$DIR/l.seg" \
+  --json "$DIR/r.json" --parts "$DIR/parts" --parts-format ply --cap -q
+check "one label per input face" test "$(wc -l < "$DIR/l.seg")" -eq "$faces"
+check "labels 0..k" test "$(sort -n "$DIR/l.seg" | uniq | wc -l)" -eq "$(( $(grep -c '"camera"' "$CUTS") + 1 ))"
+check "result json keys" grep -q '"timings_ms"' "$DIR/r.json"
+check "result json per-cut timings" grep -q '"isolines"' "$DIR/r.json"
+check "ply parts" test -s "$DIR/parts/part_1.ply"
+check "per-pair method" expect_exit 0 "" -- "$BIN" cut "$MESH" --strokes "$CUTS" --method naive -q
+
+# Errors: one line "error: <what> (<file>)" and exit 1.
+check "missing mesh" expect_exit 1 "^error: .*\(/nonexistent.obj\)$" -- "$BIN" cut /nonexistent.obj --strokes "$CUTS"
+echo "garbage" > "$DIR/bad.obj"
+check "unreadable mesh" expect_exit 1 "^error: .*bad.obj\)$" -- "$BIN" cut "$DIR/bad.obj" --strokes "$CUTS"
+echo "solid x" > "$DIR/bad.xyz"
+check "unknown format" expect_exit 1 "^error: " -- "$BIN" cut "$DIR/bad.xyz" --strokes "$CUTS"
+echo "{ not json" > "$DIR/bad.json"
+check "bad cut file" expect_exit 1 "^error: .*bad.json\)$" -- "$BIN" cut "$MESH" --strokes "$DIR/bad.json"
+echo '{"camera": {"width": 100, "height": 100, "eye": [0,0,1], "target": [0,0,1], "up": [0,1,0], "fov_y_deg": 40}, "strokes": []}' > "$DIR/cam.json"
+check "degenerate camera" expect_exit 1 "^error: .*camera" -- "$BIN" cut "$MESH" --strokes "$DIR/cam.json"
+echo '{"camera": {"width": 100, "height": 100, "eye": [0,0,30], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40}, "strokes": [[[1,1],[5,1],[9,1]]]}' > "$DIR/miss.json"
+check "stroke off the mesh" expect_exit 1 "^error: cut 1: the stroke does not cross the mesh" -- "$BIN" cut "$MESH" --strokes "$DIR/miss.json"
+check "unwritable output" expect_exit 1 "^error: " -- "$BIN" cut "$MESH" --strokes "$CUTS" --labels /nonexistent/dir/x.seg -q
+check "error is one line" test "$(wc -l < "$DIR/err")" -eq 1
+
+# Usage errors exit 2; --help exits 0 and explains.
+check "no arguments" expect_exit 2 "" -- "$BIN"
+check "missing --strokes" expect_exit 2 "" -- "$BIN" cut "$MESH"
+check "bad method" expect_exit 2 "" -- "$BIN" cut "$MESH" --strokes "$CUTS" --method fastest
+check "help" expect_exit 0 "" -- "$BIN" cut --help
+check "help text" grep -q -- "--strokes" "$DIR/out"
+
+echo "cli: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
