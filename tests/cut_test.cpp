@@ -72,10 +72,13 @@ TEST(Candidates, CentrednessAndConcavenessFollowTheFormulas) {
   SphereField s;
   MeshGeometry g = compute_geometry(s.mesh);
   Eigen::VectorXd f = (s.field.array() + 1) / 2;  // 0..1
-  std::vector<int> foreground;
+  // Pairs from the north pole's vertices to the south pole's.
+  std::vector<VertexPair> pairs;
+  int south = 0;
+  for (int v = 0; v < s.mesh.vertex_count(); ++v) south = s.mesh.V(v, 2) < s.mesh.V(south, 2) ? v : south;
   for (int v = 0; v < s.mesh.vertex_count(); ++v)
-    if (s.mesh.V(v, 2) > 0.99) foreground.push_back(v);
-  auto candidates = isoline_candidates(s.mesh, g, f, s.all, foreground);
+    if (s.mesh.V(v, 2) > 0.99) pairs.push_back({v, south, 1.0});
+  auto candidates = isoline_candidates(s.mesh, g, f, s.all, pairs);
   ASSERT_EQ(candidates.size(), 15u);
   for (const auto& c : candidates) {
     EXPECT_TRUE(c.valid);

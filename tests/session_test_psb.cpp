@@ -346,14 +346,14 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
       ids.size(), n, without_view, successes, 100 * rate, median(ious), ms_since(start) / 1000);
 
   ASSERT_GE(n, 30);
-  // Measured (Release, 3 models a category, segmentation _0, simulator of commit cd6d0b6):
-  // 65 of 121 cases = 53.7% with IoU >= 0.9, median IoU 0.906; 92 more parts get no view
-  // (the simulator's zoom limit makes their loops too short on screen). Before that zoom
-  // limit: 70 of 213 = 32.9%, median 0.009. The scores are bimodal (~0.95 or ~0): almost every
-  // failure is the isoline choice (a tiny isoline around a few T_f wins on concaveness) or no
-  // candidate inside the field's narrow step at the boundary; see the printed diagnosis.
-  // The threshold sits 9 points below the measured rate, to catch regressions.
-  EXPECT_GE(rate, 0.45) << "IoU >= 0.9 in " << successes << " of " << n << " cases";
+  // Measured (Release, 3 models a category, segmentation _0, default options: region rule
+  // SeparatesMostPairs, simulated zoom max_edge_px 12): 137 of 213 cases = 64.3% with IoU >= 0.9,
+  // median IoU 0.939, every part with a view. Earlier: 53.7% of 121 (zoom limit 5 px, 92 parts
+  // without a view), 32.9% of 213 with no zoom limit and the plain MostForeground rule. Almost
+  // every failure is the isoline choice or no candidate inside the field's narrow step at the
+  // boundary (point constraints squash the field); see the printed diagnosis.
+  // The threshold sits about 9 points below the measured rate, to catch regressions.
+  EXPECT_GE(rate, 0.55) << "IoU >= 0.9 in " << successes << " of " << n << " cases";
 }
 
 // The fast field (one factorization, sparse forward solves) equals the paper's per-pair

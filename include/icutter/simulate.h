@@ -21,8 +21,8 @@ std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTo
 struct StrokeSimulation {
   int width = 800, height = 600;
   double fov_y_deg = 40;
-  double fill = 0.45;      // the loop's extent as a fraction of the image height
-  double max_edge_px = 5;  // zoom no closer than mean mesh edges of this many pixels
+  double fill = 0.45;       // the loop's extent as a fraction of the image height
+  double max_edge_px = 12;  // zoom no closer than mean mesh edges of this many pixels
   // Roughening, all 0 for a clean stroke along the visible boundary.
   unsigned seed = 0;
   double offset_px = 0;   // a constant shift off the boundary, across the stroke

@@ -28,7 +28,7 @@ void relative_concaveness(std::vector<IsolineCandidate>& candidates, const std::
 
 std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeometry& geometry,
                                                  const Eigen::VectorXd& field, const std::vector<char>& segment_faces,
-                                                 const std::vector<int>& foreground, const CutOptions& options) {
+                                                 const std::vector<VertexPair>& pairs, const CutOptions& options) {
   const int N = options.isoline_count;
   const double t = N / 2.0;
   const double spacing = options.sample_spacing > 0 ? options.sample_spacing : geometry.mean_edge_length;
@@ -56,12 +56,16 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     for (std::size_t r = 0; r < regions.size(); ++r)
       for (int f : regions[r].faces)
         for (int k = 0; k < 3; ++k) region_of_vertex[mesh.F(f, k)] = static_cast<int>(r);
-    for (int v : foreground)
-      if (field[v] >= c.value && region_of_vertex[v] >= 0) ++votes[region_of_vertex[v]];
+    auto region_holding = [&](int v) { return field[v] >= c.value ? region_of_vertex[v] : -1; };
+    for (const VertexPair& p : pairs)
+      if (region_holding(p.foreground) >= 0) ++votes[region_holding(p.foreground)];
     std::size_t best = 0;
     for (std::size_t r = 1; r < regions.size(); ++r)
       if (votes[r] > votes[best]) best = r;
     if (votes[best] == 0 && peak >= 0 && region_of_vertex[peak] >= 0) best = region_of_vertex[peak];
+    for (const VertexPair& p : pairs)
+      c.pairs_separated += region_holding(p.foreground) == static_cast<int>(best) &&
+                           region_holding(p.background) != static_cast<int>(best);
     for (std::size_t r = 0; r < regions.size(); ++r)
       for (int f : regions[r].faces)
         for (int k = 0; k < 3; ++k) region_of_vertex[mesh.F(f, k)] = -1;
@@ -70,6 +74,8 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     c.length = c.region.length;
     // A region without boundary, or that is the whole segment, splits nothing.
     c.valid = !c.region.boundary.empty() && static_cast<int>(c.region.faces.size()) < segment_face_count;
+    if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < static_cast<int>(pairs.size()))
+      c.valid = false;
     if (!c.valid) continue;
     std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
     double sum = 0;

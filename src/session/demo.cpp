@@ -209,7 +209,9 @@ DemoShape demo_shape(int resolution) {
     auto loops = part_boundary_loops(demo.mesh, geometry.topology, mask);
     if (loops.empty()) continue;
     auto longest = std::max_element(loops.begin(), loops.end(), [](auto& a, auto& b) { return a.size() < b.size(); });
-    auto stroke = simulate_stroke(demo.mesh, geometry, raycaster, *longest);
+    StrokeSimulation view;
+    view.max_edge_px = 5;  // the demo is fine: zoomed to the part, the window spans many edges
+    auto stroke = simulate_stroke(demo.mesh, geometry, raycaster, *longest, view);
     if (!stroke) continue;
     CutSpec spec;
     spec.camera = stroke->camera;

@@ -170,9 +170,7 @@ CutResult CutSession::cut(const CutRequest& request) {
 
   // 3.3 isolines, the choice, the part
   t = std::chrono::steady_clock::now();
-  std::vector<int> foreground;
-  for (const VertexPair& p : result.pairs) foreground.push_back(p.foreground);
-  result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, foreground, options_.cut);
+  result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut);
   if (request.isoline != 0) {
     if (request.isoline < 1 || request.isoline > static_cast<int>(result.candidates.size()))
       throw Error(Status::InvalidCutFile, "isoline must be between 1 and " + std::to_string(result.candidates.size()));

@@ -122,7 +122,7 @@ std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeome
         for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
         double pixel_length = 0;
         for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
-        if (pixel_length < 40) continue;
+        if (pixel_length < 30) continue;
         best_visible = length;
         best = SimulatedStroke{camera, stroke, double(length) / n};
       }
