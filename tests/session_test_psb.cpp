@@ -347,9 +347,9 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
 
   ASSERT_GE(n, 30);
   // Measured (Release, 3 models a category, segmentation _0, default options: region rule
-  // SeparatesMostPairs, simulated zoom max_edge_px 12): 137 of 213 cases = 64.3% with IoU >= 0.9,
-  // median IoU 0.939, every part with a view. Earlier: 53.7% of 121 (zoom limit 5 px, 92 parts
-  // without a view), 32.9% of 213 with no zoom limit and the plain MostForeground rule. Almost
+  // MajorityForeground, simulated zoom max_edge_px 12): 137 of 213 cases = 64.3% with IoU >= 0.9,
+  // median IoU 0.939, every part with a view. MostForeground instead: 54.5% (median 0.927); with a 5 px zoom limit
+  // 53.7% of 121 (92 parts without a view). Almost
   // every failure is the isoline choice or no candidate inside the field's narrow step at the
   // boundary (point constraints squash the field); see the printed diagnosis.
   // The threshold sits about 9 points below the measured rate, to catch regressions.

@@ -15,17 +15,20 @@ enum class IsolineSelection {
 };
 
 enum class RegionRule {
-  MostForeground,      // [choice] the region holding most foreground vertices T_f
-  SeparatesMostPairs,  // [choice, default] the same, and an isoline is a candidate only when at least half
-                       // of the pairs have T_f inside that region and T_b outside it (tiny loops around a
-                       // few T_f or T_b are no cut)
+  // Each picks the region of {F >= c} holding most foreground vertices T_f; they differ in
+  // which isolines may be candidates at all. Measured on 213 simulated PSB cases (README):
+  MostForeground,      // [choice] every isoline with such a region: 54.5% of cuts with IoU >= 0.9
+  MajorityForeground,  // [choice, default] only when the region holds at least half of the T_f, so
+                       // that tiny loops around a few T_f are no cut: 64.3%
+  SeparatesMostPairs,  // [choice] only when at least half of the pairs have T_f inside and T_b
+                       // outside: 64.3%, but fragile where the field is flat near the T_b
 };
 
 struct CutOptions {
   int isoline_count = 15;  // N
   double k_gamma = 5;
   IsolineSelection selection = IsolineSelection::ICutter;
-  RegionRule region_rule = RegionRule::SeparatesMostPairs;
+  RegionRule region_rule = RegionRule::MajorityForeground;
   double sample_spacing = 0;  // along isolines for concaveness; 0: the mesh's mean edge length
 };
 

@@ -74,8 +74,9 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     c.length = c.region.length;
     // A region without boundary, or that is the whole segment, splits nothing.
     c.valid = !c.region.boundary.empty() && static_cast<int>(c.region.faces.size()) < segment_face_count;
-    if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < static_cast<int>(pairs.size()))
-      c.valid = false;
+    const int required = static_cast<int>(pairs.size());
+    if (options.region_rule == RegionRule::MajorityForeground && 2 * c.foreground_in_region < required) c.valid = false;
+    if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
     std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
     double sum = 0;
