@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <vector>
 
 #include "icutter/geometry.h"
@@ -40,5 +41,9 @@ std::vector<LevelRegion> superlevel_regions(const Mesh& mesh, const EdgeTopology
 // each with the linear interpolation of `vertex_values` along its edge. Returns the values.
 std::vector<double> sample_along(const std::vector<Polyline>& lines, const Eigen::VectorXd& vertex_values,
                                  double spacing);
+
+// Chains directed edges (from -> to vertex) into closed loops of at least three vertices;
+// chains that do not close (open boundaries, non-manifold spots) are left out.
+std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next);
 
 }  // namespace icutter

@@ -173,4 +173,22 @@ std::vector<double> sample_along(const std::vector<Polyline>& lines, const Eigen
   return samples;
 }
 
+std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next) {
+  std::vector<std::vector<int>> loops;
+  while (!next.empty()) {
+    std::vector<int> loop{next.begin()->first};
+    int at = next.begin()->second;
+    next.erase(next.begin());
+    while (at != loop.front()) {
+      auto it = next.find(at);
+      if (it == next.end()) break;
+      loop.push_back(at);
+      at = it->second;
+      next.erase(it);
+    }
+    if (at == loop.front() && loop.size() >= 3) loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
 }  // namespace icutter

@@ -5,6 +5,8 @@
 #include <map>
 #include <unordered_map>
 
+#include "icutter/isoline.h"
+
 namespace icutter {
 
 SplitMesh::SplitMesh(const Mesh& mesh) : input_triangles_(mesh.face_count()) {
@@ -137,18 +139,7 @@ void SplitMesh::part(int label, bool cap, RowMatrixX3d& V, RowMatrixX3i& F) cons
     std::multimap<int, int> next;
     for (const auto& [e, n] : directed)
       if (!directed.count({e.second, e.first}) && on_cut[e.first] && on_cut[e.second]) next.emplace(e.first, e.second);
-    while (!next.empty()) {
-      std::vector<int> loop{next.begin()->first};
-      int at = next.begin()->second;
-      next.erase(next.begin());
-      while (at != loop.front()) {
-        auto it = next.find(at);
-        if (it == next.end()) break;
-        loop.push_back(at);
-        at = it->second;
-        next.erase(it);
-      }
-      if (at != loop.front() || loop.size() < 3) continue;  // not a closed loop
+    for (const std::vector<int>& loop : closed_loops(std::move(next))) {
       Eigen::Vector3d centre = Eigen::Vector3d::Zero();
       for (int v : loop) centre += positions[v];
       centre /= static_cast<double>(loop.size());

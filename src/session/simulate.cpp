@@ -7,6 +7,8 @@
 #include <map>
 #include <random>
 
+#include "icutter/isoline.h"
+
 namespace icutter {
 
 std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,
@@ -24,21 +26,7 @@ std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTo
       if (in_part[e] == 1 && outside[e] >= 1) next.emplace(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
     }
   }
-  std::vector<std::vector<int>> loops;
-  while (!next.empty()) {
-    std::vector<int> loop{next.begin()->first};
-    int at = next.begin()->second;
-    next.erase(next.begin());
-    while (at != loop.front()) {
-      auto it = next.find(at);
-      if (it == next.end()) break;
-      loop.push_back(at);
-      at = it->second;
-      next.erase(it);
-    }
-    if (at == loop.front() && loop.size() >= 3) loops.push_back(std::move(loop));
-  }
-  return loops;
+  return closed_loops(std::move(next));
 }
 
 namespace {
