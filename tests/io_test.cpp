@@ -937,7 +937,7 @@ TEST_F(IoTest, SegRoundTrip) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Real data (ICUTTER_DATA, default /work/shared/data); skipped when absent
+// Real data (ICUTTER_DATA, default ../shared/data beside the repository); skipped when absent
 
 std::size_t line_count(const fs::path& path) {
   std::ifstream in(path);
