@@ -3,6 +3,7 @@
 #include "icutter/io.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +87,24 @@ std::string to_off(const Points& points, const Polygons& polygons, bool colours 
     s += std::to_string(f.size());
     for (std::size_t i : f) s += " " + std::to_string(i);
     s += "\n";
+  }
+  return s;
+}
+
+// Geomview binary OFF (big-endian), each face followed by 0, 1 or 2 colour components.
+std::string to_off_binary(const Points& points, const Polygons& polygons) {
+  std::string s = "OFF BINARY\n";
+  put<std::int32_t>(s, static_cast<std::int32_t>(points.size()), true);
+  put<std::int32_t>(s, static_cast<std::int32_t>(polygons.size()), true);
+  put<std::int32_t>(s, 0, true);
+  for (const auto& p : points)
+    for (int k = 0; k < 3; ++k) put<float>(s, static_cast<float>(p[k]), true);
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    put<std::int32_t>(s, static_cast<std::int32_t>(polygons[f].size()), true);
+    for (std::size_t i : polygons[f]) put<std::int32_t>(s, static_cast<std::int32_t>(i), true);
+    const int colours = static_cast<int>(f % 3);
+    put<std::int32_t>(s, colours, true);
+    for (int c = 0; c < colours; ++c) put<float>(s, 0.5f, true);
   }
   return s;
 }
@@ -231,9 +251,14 @@ int component_count(const Mesh& mesh) {
 
 class IoTest : public ::testing::Test {
  protected:
+  // One folder per test and process (others may run the same binary at the same time).
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = test::temp_dir(std::string("io_") + info->name());
+    dir_ = test::temp_dir(std::string("io_") + info->name() + "_" + std::to_string(::getpid()));
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!HasFailure()) fs::remove_all(dir_, ec);  // kept for a look when the test failed
   }
   fs::path file(const std::string& name, const std::string& contents) {
     const fs::path path = dir_ / name;
@@ -465,19 +490,7 @@ TEST_F(IoTest, BinaryOff) {
   // CGAL's read_OFF ignores the colour count that ends every binary face, so it garbles
   // every face after the first; we read binary OFF ourselves.
   const Grid g = make_grid(3, 3);
-  std::string s = "OFF BINARY\n";
-  put<std::int32_t>(s, static_cast<std::int32_t>(g.points.size()), true);
-  put<std::int32_t>(s, static_cast<std::int32_t>(g.quads.size()), true);
-  put<std::int32_t>(s, 0, true);
-  for (const auto& p : g.points)
-    for (int k = 0; k < 3; ++k) put<float>(s, static_cast<float>(p[k]), true);
-  for (std::size_t f = 0; f < g.quads.size(); ++f) {
-    put<std::int32_t>(s, 4, true);
-    for (std::size_t i : g.quads[f]) put<std::int32_t>(s, static_cast<std::int32_t>(i), true);
-    const int colours = static_cast<int>(f % 3);  // 0, 1 or 2 colour components
-    put<std::int32_t>(s, colours, true);
-    for (int c = 0; c < colours; ++c) put<float>(s, 0.5f, true);
-  }
+  const std::string s = to_off_binary(g.points, g.quads);
   expect_grid_order(load_mesh(file("binary.off", s).string()), g, false);
   expect_load_error(file("binary_truncated.off", s.substr(0, s.size() - 9)), Status::ParseError, "truncated");
 }
@@ -818,6 +831,8 @@ TEST_F(IoTest, TruncatedFiles) {
   const std::string ascii_ply = to_ply_ascii(g.points, g.quads);
   expect_load_error(file("cut_ascii.ply", ascii_ply.substr(0, ascii_ply.size() - 12)), Status::ParseError, "truncated");
   expect_load_error(file("header_only.ply", ply.substr(0, 60)), Status::ParseError, "end_header");
+  expect_load_error(file("ends_at_header.ply", ply.substr(0, ply.find("end_header") + 10)), Status::ParseError,
+                    "truncated");
   const std::string stl = to_stl_binary(g.points, g.triangles);
   expect_load_error(file("cut.stl", stl.substr(0, 100)), Status::ParseError, "truncated");
 }
@@ -839,6 +854,76 @@ TEST_F(IoTest, TooLarge) {
     faces.max_faces = 5;
     expect_load_error(file(name, contents), Status::TooLarge, "max_faces", faces);
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Robustness: mutated files load or throw icutter::Error, nothing else (run this under
+// -DICUTTER_SANITIZE=ON to catch memory errors too).
+
+TEST_F(IoTest, MutatedFilesNeverCrash) {
+  const Grid g = make_grid(3, 2);
+  const std::vector<std::pair<std::string, std::string>> seeds = {
+      {"m.obj", to_obj(g.points, g.quads)},
+      {"m.off", to_off(g.points, g.quads, true)},
+      {"a.ply", to_ply_ascii(g.points, g.quads)},
+      {"b.ply", to_ply_binary(g.points, g.quads, false)},
+      {"be.ply", to_ply_binary(g.points, g.quads, true)},
+      {"b.off", to_off_binary(g.points, g.quads)},
+      {"a.stl", to_stl_ascii(g.points, g.triangles)},
+      {"b.stl", to_stl_binary(g.points, g.triangles)},
+  };
+  // ICUTTER_IO_FUZZ_ROUNDS=20000 (and ICUTTER_IO_FUZZ_SEED) for a longer run.
+  const char* rounds_env = std::getenv("ICUTTER_IO_FUZZ_ROUNDS");
+  const char* seed_env = std::getenv("ICUTTER_IO_FUZZ_SEED");
+  const int rounds = rounds_env ? std::atoi(rounds_env) : 400;
+  std::mt19937 rng(seed_env ? static_cast<unsigned>(std::atoi(seed_env)) : 12345u);
+  static const char kAlphabet[] = "0123456789 -+.e\n\t/#fvnaiOFPLY\xff\x00";
+  const std::string alphabet(kAlphabet, sizeof kAlphabet - 1);  // with the NUL
+  int loaded = 0, refused = 0;
+  for (const auto& [name, seed] : seeds) {
+    for (int round = 0; round < rounds; ++round) {
+      std::string data = seed;
+      const int edits = 1 + static_cast<int>(rng() % 4);
+      for (int e = 0; e < edits && !data.empty(); ++e) {
+        const std::size_t at = rng() % data.size();
+        switch (rng() % 5) {
+          case 0:
+            data[at] = alphabet[rng() % alphabet.size()];
+            break;  // replace a byte
+          case 1:
+            data.insert(at, 1, alphabet[rng() % alphabet.size()]);
+            break;  // insert one
+          case 2:
+            data.erase(at, 1 + rng() % 16);
+            break;  // delete a run
+          case 3:
+            data.resize(at);
+            break;  // truncate
+          case 4:
+            data.insert(at, data.substr(at / 2, 1 + rng() % 32));
+            break;  // duplicate a run
+        }
+      }
+      const fs::path path = file(name, data);
+      try {
+        const Mesh mesh = load_mesh(path.string());
+        ++loaded;
+        ASSERT_GT(mesh.face_count(), 0);
+        for (int t = 0; t < mesh.face_count(); ++t)
+          for (int k = 0; k < 3; ++k) ASSERT_TRUE(mesh.F(t, k) >= 0 && mesh.F(t, k) < mesh.vertex_count());
+        ASSERT_TRUE(mesh.V.allFinite());
+        ASSERT_TRUE(std::is_sorted(mesh.input_face.begin(), mesh.input_face.end()));
+      } catch (const Error& e) {
+        ++refused;
+        const std::string message = e.what();
+        ASSERT_FALSE(message.empty());
+        ASSERT_EQ(message.find('\n'), std::string::npos) << message;
+      } catch (const std::exception& e) {
+        FAIL() << name << " round " << round << ": not an icutter::Error: " << e.what();
+      }
+    }
+  }
+  std::cout << "[mutated] " << loaded << " loaded, " << refused << " refused\n";
 }
 
 // ---------------------------------------------------------------------------------------

@@ -147,7 +147,7 @@ class LineReader {
     std::size_t end = text_.find('\n', pos_);
     if (end == std::string_view::npos) end = text_.size();
     line = text_.substr(pos_, end - pos_);
-    pos_ = end + 1;
+    pos_ = std::min(end + 1, text_.size());  // a last line without '\n' ends at the end
     ++number_;
     return true;
   }
