@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -546,6 +547,30 @@ TEST_F(IoTest, PlyHeadersThatCrashCgal) {
   put<std::int32_t>(huge, 200000000);
   for (int i : {0, 1, 2}) put<std::int32_t>(huge, i);
   expect_load_error(file("huge_list.ply", huge), Status::ParseError, "truncated");
+}
+
+TEST_F(IoTest, HugeHeadersFailFast) {
+  // Counts far beyond the data: refused from the header and file size, before any
+  // allocation (CGAL's OFF reader would resize() to them; the others read until EOF).
+  const auto start = std::chrono::steady_clock::now();
+  expect_load_error(file("huge.ply",
+                         "ply\nformat binary_little_endian 1.0\nelement vertex 40000000\nproperty float x\n"
+                         "property float y\nproperty float z\nelement face 90000000\n"
+                         "property list uchar int vertex_indices\nend_header\n0000"),
+                    Status::ParseError, "truncated");
+  expect_load_error(file("huge_limit.ply",
+                         "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\n"
+                         "property float y\nproperty float z\nelement face 1\n"
+                         "property list uchar int vertex_indices\nend_header\n"),
+                    Status::TooLarge, "max_vertices");
+  std::string stl(80, ' ');
+  put<std::uint32_t>(stl, 4000000000u);
+  stl += std::string(50, '\0');
+  expect_load_error(file("huge.stl", stl), Status::ParseError, "declares 4000000000 triangles");
+  std::string off = "OFF BINARY\n";
+  for (std::int32_t n : {40000000, 90000000, 0}) put<std::int32_t>(off, n, true);
+  expect_load_error(file("huge_binary.off", off + std::string(64, '\0')), Status::ParseError, "truncated");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
 TEST_F(IoTest, PlyTriangleStrips) {

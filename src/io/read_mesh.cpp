@@ -18,9 +18,10 @@
 //       We therefore rewrite OBJ into a plain "v x y z" / "f i j k" text with absolute
 //       1-based indices, validating as we go, and let CGAL read that.
 //  OFF  - the header counts are trusted: points/polygons are resize()d to them up front
-//         (a header claiming 2e9 vertices allocates ~48 GB), and a negative vertex count
-//         wraps around. A face's corner count is trusted too ("300000000 0 1 2" resizes
-//         one polygon to 3e8 indices: 2.3 GB), a negative one throws std::length_error.
+//         (a header claiming 2e9 vertices allocates ~48 GB; in binary OFF a negative
+//         count wraps around to a huge size_t). A face's corner count is trusted too
+//         ("300000000 0 1 2" resizes one polygon to 3e8 indices: 2.3 GB), a negative one
+//         throws std::length_error.
 //       - with C/N/ST headers, colours, normals and texture coordinates are read from the
 //         entries of the line without bounds checks (a colour index > 148 reads past a
 //         static colour map; short lines read past the vector).
@@ -42,7 +43,8 @@
 //         ordering (undefined behaviour). A binary file whose 80-byte header starts with
 //         "solid" is first parsed as ASCII. The triangle count in a binary header is
 //         trusted: extra triangles are dropped silently.
-//       We detect binary by its exact size, check the count and the floats, hide a
+//       We detect binary by its exact size, check the count against the size (bytes past
+//         the declared triangles are ignored, as CGAL does), check the floats, hide a
 //         leading "solid" from CGAL, and rebuild the per-corner soup (vertex 3t + k is
 //         corner k of triangle t) so that welding is ours to do (or not).
 #include <algorithm>
