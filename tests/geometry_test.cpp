@@ -29,44 +29,6 @@ Mesh flipped(Mesh mesh) {
   return mesh;
 }
 
-// Torus around z: tube centre radius R, tube radius r; nu samples around z, nv around the
-// tube. Vertex (i, j) sits at u = 2 pi i / nu, v = 2 pi j / nv (v = 0 outer equator,
-// v = pi inner equator). Outward, counter-clockwise.
-Mesh torus(double R, double r, int nu, int nv) {
-  Mesh mesh;
-  mesh.V.resize(nu * nv, 3);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
-      mesh.V.row(i * nv + j) << (R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
-          r * std::sin(v);
-    }
-  mesh.F.resize(2 * nu * nv, 3);
-  auto at = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
-  int f = 0;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      mesh.F.row(f++) << at(i, j), at(i + 1, j), at(i + 1, j + 1);
-      mesh.F.row(f++) << at(i, j), at(i + 1, j + 1), at(i, j + 1);
-    }
-  mesh.input_face.resize(mesh.face_count());
-  for (int k = 0; k < mesh.face_count(); ++k) mesh.input_face[k] = k;
-  mesh.input_face_count = mesh.face_count();
-  mesh.input_vertex.resize(mesh.vertex_count());
-  for (int k = 0; k < mesh.vertex_count(); ++k) mesh.input_vertex[k] = k;
-  return mesh;
-}
-
-// Two meshes as one (b's indices shifted).
-Mesh concatenate(const Mesh& a, const Mesh& b) {
-  Mesh mesh;
-  mesh.V.resize(a.vertex_count() + b.vertex_count(), 3);
-  mesh.V << a.V, b.V;
-  mesh.F.resize(a.face_count() + b.face_count(), 3);
-  mesh.F << a.F, (b.F.array() + a.vertex_count()).matrix();
-  return mesh;
-}
-
 // Minimal OBJ reader for the data test (v and f lines; polygons as fans; 1-based or negative).
 bool read_obj(const std::filesystem::path& path, Mesh& mesh) {
   std::ifstream in(path);
@@ -109,14 +71,14 @@ TEST(Components, TwoSpheresInOrderOfFirstVertex) {
   const Mesh a = icosphere(1.0, 2);
   Mesh b = icosphere(0.5, 1);
   b.V.rowwise() += Eigen::RowVector3d(5, 0, 0);
-  const Mesh both = concatenate(a, b);
+  const Mesh both = merge_meshes(a, b);
   const Components c = connected_components(both);
   ASSERT_EQ(c.count, 2);
   for (int v = 0; v < both.vertex_count(); ++v) ASSERT_EQ(c.of_vertex[v], v < a.vertex_count() ? 0 : 1);
   for (int f = 0; f < both.face_count(); ++f) ASSERT_EQ(c.of_face[f], f < a.face_count() ? 0 : 1);
 
   // Interleave: the small sphere's faces first, but ids still follow the first vertex.
-  const Mesh swapped = concatenate(b, a);
+  const Mesh swapped = merge_meshes(b, a);
   const Components d = connected_components(swapped);
   ASSERT_EQ(d.count, 2);
   EXPECT_EQ(d.of_vertex[0], 0);
@@ -216,7 +178,7 @@ TEST(VertexNormals, EachComponentIsOrientedOnItsOwn) {
   const Mesh a = icosphere(1.0, 3);
   Mesh b = flipped(icosphere(1.0, 3));
   b.V.rowwise() += Eigen::RowVector3d(4, 0, 0);
-  const Mesh both = concatenate(a, b);
+  const Mesh both = merge_meshes(a, b);
   const RowMatrixX3d n = vertex_normals(both, connected_components(both).of_vertex);
   for (int v = 0; v < both.vertex_count(); ++v) {
     const Eigen::RowVector3d centre = v < a.vertex_count() ? Eigen::RowVector3d(0, 0, 0) : Eigen::RowVector3d(4, 0, 0);

@@ -13,25 +13,6 @@ namespace icutter {
 namespace {
 
 // Torus R = 1, r = 0.6 (inner equator concave by mean curvature), as in geometry_test.cpp.
-Mesh torus(double R, double r, int nu, int nv) {
-  Mesh mesh;
-  mesh.V.resize(nu * nv, 3);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * std::numbers::pi * i / nu, v = 2 * std::numbers::pi * j / nv;
-      mesh.V.row(i * nv + j) << (R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
-          r * std::sin(v);
-    }
-  mesh.F.resize(2 * nu * nv, 3);
-  auto at = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
-  int f = 0;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      mesh.F.row(f++) << at(i, j), at(i + 1, j), at(i + 1, j + 1);
-      mesh.F.row(f++) << at(i, j), at(i + 1, j + 1), at(i, j + 1);
-    }
-  return mesh;
-}
 
 void expect_positive_finite(const Eigen::VectorXd& w) {
   for (Eigen::Index e = 0; e < w.size(); ++e) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "icutter/raycast.h"
+#include "icutter/shapes.h"
 #include "icutter/status.h"
 
 namespace icutter {
@@ -21,11 +22,7 @@ void provoke_embree_error_for_testing();  // src/stroke/raycast.cpp
 namespace {
 
 void finish(Mesh& mesh) {
-  mesh.input_face.resize(mesh.face_count());
-  for (int f = 0; f < mesh.face_count(); ++f) mesh.input_face[f] = f;
-  mesh.input_face_count = mesh.face_count();
-  mesh.input_vertex.resize(mesh.vertex_count());
-  for (int v = 0; v < mesh.vertex_count(); ++v) mesh.input_vertex[v] = v;
+  mesh = mesh_from_arrays(std::move(mesh.V), std::move(mesh.F));
 }
 
 // The cube [lo, hi]^3, two triangles per side, counter-clockwise seen from outside.
@@ -76,16 +73,6 @@ Mesh sphere(const Eigen::Vector3d& c, double r, int rings = 24, int segments = 4
   for (int i = 0; i < static_cast<int>(v.size()); ++i) mesh.V.row(i) = v[i].transpose();
   mesh.F.resize(static_cast<int>(f.size()), 3);
   for (int i = 0; i < static_cast<int>(f.size()); ++i) mesh.F.row(i) = f[i].transpose();
-  finish(mesh);
-  return mesh;
-}
-
-Mesh merge(const Mesh& a, const Mesh& b) {
-  Mesh mesh;
-  mesh.V.resize(a.vertex_count() + b.vertex_count(), 3);
-  mesh.V << a.V, b.V;
-  mesh.F.resize(a.face_count() + b.face_count(), 3);
-  mesh.F << a.F, (b.F.array() + a.vertex_count()).matrix();
   finish(mesh);
   return mesh;
 }
@@ -270,7 +257,7 @@ TEST(RayCaster, SphereHitsAndFirstOfTwo) {
 TEST(RayCaster, TwoComponents) {
   const Mesh a = cube();
   const Mesh b = sphere({0.5, 0.5, -3}, 0.5);
-  const Mesh mesh = merge(a, b);
+  const Mesh mesh = merge_meshes(a, b);
   const RayCaster caster(mesh);
   // From above, down -z through both: the cube comes first.
   const Ray down = make_ray({0.5, 0.5, 5}, {0, 0, -1});
@@ -378,7 +365,7 @@ TEST(RayCaster, EmbreeErrorsBecomeNumericalFailure) {
 }
 
 TEST(RayCaster, ThreadSafe) {
-  const Mesh mesh = merge(sphere({0, 0, 0}, 1, 48, 96), cube({1.5, -0.5, -0.5}, {2.5, 0.5, 0.5}));
+  const Mesh mesh = merge_meshes(sphere({0, 0, 0}, 1, 48, 96), cube({1.5, -0.5, -0.5}, {2.5, 0.5, 0.5}));
   const RayCaster caster(mesh);
   const Camera camera = Camera::look_at(64, 64, {1, 0.3, 4}, {1, 0, 0}, {0, 1, 0}, 60);
   std::vector<Ray> rays;

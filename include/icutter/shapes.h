@@ -23,6 +23,17 @@ Mesh cylinder(double radius, double height, int around, int along, bool capped);
 // each cell is split along its (i, j)-(i+1, j+1) diagonal. A null height gives z = 0.
 Mesh grid_surface(int n, double size, const std::function<double(double, double)>& height);
 
+// Torus around the z axis, tube radius r around a circle of radius R; vertex i * nv + j is
+// at angle u = 2 pi i / nu around z and v = 2 pi j / nv around the tube (v = 0 the outer
+// equator, v = pi the inner one).
+Mesh torus(double R, double r, int nu, int nv);
+
+// A mesh from arrays (#V by 3, #F by 3) with identity maps back to the "input".
+Mesh mesh_from_arrays(RowMatrixX3d V, RowMatrixX3i F);
+
+// Two meshes as one (b's vertices after a's), with identity maps.
+Mesh merge_meshes(const Mesh& a, const Mesh& b);
+
 // Loop-style midpoint subdivision (no smoothing): each triangle into four, shared edge
 // midpoints. Keeps input_face (each child maps to its parent's input face; children
 // 4f..4f+3 come from face f), input_face_count and dropped_faces. Old vertices keep their

@@ -109,6 +109,40 @@ Mesh grid_surface(int n, double size, const std::function<double(double, double)
   return from_lists(vertices, faces);
 }
 
+Mesh torus(double R, double r, int nu, int nv) {
+  RowMatrixX3d V(nu * nv, 3);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * std::numbers::pi * i / nu, v = 2 * std::numbers::pi * j / nv;
+      V.row(i * nv + j) << (R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v);
+    }
+  RowMatrixX3i F(2 * nu * nv, 3);
+  auto at = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
+  int f = 0;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      F.row(f++) << at(i, j), at(i + 1, j), at(i + 1, j + 1);
+      F.row(f++) << at(i, j), at(i + 1, j + 1), at(i, j + 1);
+    }
+  return mesh_from_arrays(std::move(V), std::move(F));
+}
+
+Mesh mesh_from_arrays(RowMatrixX3d V, RowMatrixX3i F) {
+  Mesh mesh;
+  mesh.V = std::move(V);
+  mesh.F = std::move(F);
+  set_identity_maps(mesh);
+  return mesh;
+}
+
+Mesh merge_meshes(const Mesh& a, const Mesh& b) {
+  RowMatrixX3d V(a.vertex_count() + b.vertex_count(), 3);
+  V << a.V, b.V;
+  RowMatrixX3i F(a.face_count() + b.face_count(), 3);
+  F << a.F, (b.F.array() + a.vertex_count()).matrix();
+  return mesh_from_arrays(std::move(V), std::move(F));
+}
+
 Mesh subdivide_midpoint(const Mesh& mesh) {
   const int nv = mesh.vertex_count();
   const int nf = mesh.face_count();
