@@ -183,8 +183,8 @@ std::string candidate_table(const CutResult& r) {
     if (!c.valid) continue;
     std::snprintf(line, sizeof line,
                   "      %2d  value %.3f  score %.3f = %.3f * %.3f  gamma %9.3f  length %8.4f  T_f %3d%s\n", c.index,
-                  c.value, c.score, c.centerness, c.concaveness, c.mean_curvature, c.length, c.foreground_in_region,
-                  c.index == r.chosen ? "  <- chosen" : "");
+                  c.value, c.score, c.centerness, c.concaveness, c.mean_curvature, c.region.length,
+                  c.foreground_in_region, c.index == r.chosen ? "  <- chosen" : "");
     out << line;
   }
   return out.str();
@@ -225,7 +225,7 @@ void run_case(CutSession& session, const std::vector<int>& seg, const GroundTrut
   if (c.iou >= 0.9) return;
 
   c.truth_length = loop_length(mesh, part.loop);
-  c.chosen_length = result.candidates[result.chosen - 1].length;
+  c.chosen_length = result.candidates[result.chosen - 1].region.length;
   std::vector<char> on_part(mesh.vertex_count(), 0);
   for (int t = 0; t < mesh.face_count(); ++t)
     if (truth[mesh.input_face[t]])

@@ -40,7 +40,6 @@ struct IsolineCandidate {
   double mean_curvature = 0;  // gamma_i: mean of min(kmin, 0) along the boundary
   double concaveness = 0;     // Gamma_i
   double score = 0;           // Omega_i
-  double length = 0;          // boundary length
   int foreground_in_region = 0;
   int pairs_separated = 0;  // pairs with T_f in the region and T_b outside it
   LevelRegion region;       // the chosen region of {F >= value} (region rule)

@@ -1,13 +1,12 @@
 // The FORMATS.md cut file: a camera and strokes per cut, one or several cuts.
 #pragma once
 
-#include "icutter/session.h"
-
 #include <nlohmann/json.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "icutter/session.h"
 
 namespace icutter {
 
@@ -26,7 +25,7 @@ struct CutFile {
 // Accepts both forms (one cut, or {"version": 1, "cuts": [...]}). Unknown keys are
 // ignored; a named key with a wrong type or value throws Error(InvalidCutFile) naming it.
 CutFile parse_cut_file(const nlohmann::json& json);
-CutFile read_cut_file(const std::string& path);  // also FileNotFound, ParseError
+CutFile read_cut_file(const std::string& path);     // also FileNotFound, ParseError
 nlohmann::json cut_file_json(const CutFile& file);  // the several-cuts form
 
 const char* field_method_name(FieldMethod method);

@@ -2,11 +2,11 @@
 // concave creases, made by code so that nothing must be downloaded, with one cut per part.
 #pragma once
 
-#include "icutter/cutfile.h"
-#include "icutter/mesh.h"
-
 #include <string>
 #include <vector>
+
+#include "icutter/cutfile.h"
+#include "icutter/mesh.h"
 
 namespace icutter {
 

@@ -9,7 +9,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Sparse>
-
 #include <memory>
 #include <vector>
 
@@ -60,16 +59,14 @@ class HarmonicSolver {
 
 // The harmonic field with u = value at the fixed vertices and L u = 0 elsewhere, solved on
 // the components that hold a fixed vertex (0 on the others). A fresh factorization per call.
-Eigen::VectorXd dirichlet_field(const Eigen::SparseMatrix<double>& laplacian,
-                                const std::vector<int>& fixed_vertices, const std::vector<double>& fixed_values);
+Eigen::VectorXd dirichlet_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<int>& fixed_vertices,
+                                const std::vector<double>& fixed_values);
 
 // The paper's way: one Dirichlet solve per pair (u(T_f) = 1, u(T_b) = 0), then eq. (4).
-Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian,
-                               const std::vector<VertexPair>& pairs);
+Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<VertexPair>& pairs);
 
 // Section 3.2.1: all T_f fixed to 1 and all T_b to 0 at once. A vertex that is both a
 // foreground and a background vertex is left free.
-Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian,
-                            const std::vector<VertexPair>& pairs);
+Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<VertexPair>& pairs);
 
 }  // namespace icutter

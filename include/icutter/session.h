@@ -3,18 +3,18 @@
 // segmentation that accepted cuts build. One object per open mesh; each stroke only solves.
 #pragma once
 
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "icutter/cut.h"
 #include "icutter/field.h"
 #include "icutter/laplacian.h"
 #include "icutter/raycast.h"
 #include "icutter/split.h"
 #include "icutter/stroke.h"
-
-#include <functional>
-#include <map>
-#include <memory>
-#include <string>
-#include <vector>
 
 namespace icutter {
 
@@ -35,8 +35,8 @@ struct CutRequest {
   FieldMethod method = FieldMethod::Fast;
 };
 
-struct CutTimings {  // milliseconds
-  double factor = 0;    // factorization of the segment's Laplacian, when it was not cached
+struct CutTimings {     // milliseconds
+  double factor = 0;    // the segment's Laplacian and its factorization, when not cached
   double sampling = 0;  // RT1
   double field = 0;     // RT2
   double isolines = 0;  // RT3
@@ -51,8 +51,8 @@ struct CutResult {
   std::vector<IsolineCandidate> candidates;
   int chosen = 0;  // 1-based candidate index
   bool flipped = false;
-  std::vector<char> part_region;  // #F: the triangles of the chosen region of {F >= value}
-  bool part_is_region = true;     // false: the part is the segment minus the region
+  std::vector<char> part_region;    // #F: the triangles of the chosen region of {F >= value}
+  bool part_is_region = true;       // false: the part is the segment minus the region
   std::vector<int> part_triangles;  // triangles (majority area) that go to the part
   double part_area = 0;
   double segment_area = 0;
@@ -60,9 +60,9 @@ struct CutResult {
 };
 
 struct PrecomputeTimings {  // milliseconds
-  double geometry = 0;  // normals, curvature, concavity, topology
-  double laplacian = 0;
-  double factor = 0;
+  double geometry = 0;      // normals, curvature, concavity, topology
+  double laplacian = 0;     // edge weights and the Laplacian
+  double factor = 0;        // CHOLMOD analysis and factorization
   double raycast = 0;
   double total = 0;
 };

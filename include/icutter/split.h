@@ -31,8 +31,6 @@ class SplitMesh {
 
   // Area of each label's pieces, indexed by label (size = max label + 1).
   std::vector<double> label_areas() const;
-  // Per input triangle, the label that covers most of its area.
-  std::vector<int> triangle_labels() const;
 
   int piece_count() const { return static_cast<int>(pieces_.size()); }
 

@@ -71,7 +71,6 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
         for (int k = 0; k < 3; ++k) region_of_vertex[mesh.F(f, k)] = -1;
     c.foreground_in_region = votes[best];
     c.region = std::move(regions[best]);
-    c.length = c.region.length;
     // A region without boundary, or that is the whole segment, splits nothing.
     c.valid = !c.region.boundary.empty() && static_cast<int>(c.region.faces.size()) < segment_face_count;
     const int required = static_cast<int>(pairs.size());
@@ -83,7 +82,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     for (double k : samples) sum += std::min(k, 0.0);
     c.mean_curvature = samples.empty() ? 0 : sum / samples.size();
     curvature_measure[i - 1] = c.mean_curvature;
-    length_measure[i - 1] = c.length;
+    length_measure[i - 1] = c.region.length;
   }
   relative_concaveness(candidates, options.selection == IsolineSelection::ICutter ? curvature_measure : length_measure,
                        options.k_gamma);

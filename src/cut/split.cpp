@@ -99,19 +99,6 @@ std::vector<double> SplitMesh::label_areas() const {
   return areas;
 }
 
-std::vector<int> SplitMesh::triangle_labels() const {
-  std::vector<int> labels(input_triangles_, -1);
-  std::vector<double> best(input_triangles_, -1);
-  // Pieces of one triangle: sum per (triangle, label).
-  std::map<std::pair<int, int>, double> area;
-  for (const Piece& p : pieces_)
-    area[{p.triangle, p.label}] +=
-        piece_area(vertices_[p.v[0]].position, vertices_[p.v[1]].position, vertices_[p.v[2]].position) + 1e-300;
-  for (const auto& [key, a] : area)
-    if (a > best[key.first]) best[key.first] = a, labels[key.first] = key.second;
-  return labels;
-}
-
 void SplitMesh::part(int label, bool cap, RowMatrixX3d& V, RowMatrixX3i& F) const {
   std::vector<int> index(vertices_.size(), -1);
   std::vector<std::array<int, 3>> faces;

@@ -21,6 +21,7 @@ struct HarmonicSolver::Impl {
   // Workspace for the sparse forward solves, reused between strokes.
   mutable std::vector<double> work;
   mutable std::vector<int> path_a, path_b, merged;
+  mutable std::vector<double> zbuf;
 
   // The factor positions that G^-1 e touches for e nonzero at factor position p: its
   // elimination-tree path to the root, ascending.
@@ -55,7 +56,6 @@ struct HarmonicSolver::Impl {
   // y_b = G^-1 P e_b (both forward solves with sparse right-hand sides).
   void resistance(int f, int b, double& R, double& xb) const {
     const int pf = factor_position(f), pb = factor_position(b);
-    // y_b on path(b).
     double yb_dot_z = 0, z_dot_z = 0;
     path_a.clear();
     path_b.clear();
@@ -88,7 +88,6 @@ struct HarmonicSolver::Impl {
     R = z_dot_z;
     xb = yb_dot_z;
   }
-  mutable std::vector<double> zbuf;
 };
 
 HarmonicSolver::HarmonicSolver(const Eigen::SparseMatrix<double>& laplacian) : impl_(std::make_unique<Impl>()) {

@@ -168,7 +168,7 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
                         {"mean_kmin", c.mean_curvature},
                         {"concaveness", c.concaveness},
                         {"score", c.score},
-                        {"length", c.length}});
+                        {"length", c.region.length}});
   json polylines = json::array();
   for (const Polyline& line : result.candidates.at(result.chosen - 1).region.boundary) {
     json points = json::array();

@@ -40,7 +40,8 @@ struct CutSession::Segment {
   Eigen::SparseMatrix<double> laplacian;
   std::unique_ptr<HarmonicSolver> solver;
   double area = 0;
-  double factor_ms = 0;
+  double laplacian_ms = 0;  // assembling the segment's Laplacian
+  double factor_ms = 0;     // and factoring it
   bool factor_reported = false;
 };
 
@@ -66,6 +67,7 @@ CutSession::CutSession(Mesh mesh, SessionOptions options) : mesh_(std::move(mesh
   split_ = SplitMesh(mesh_);
   progress("factorization", 0.5);
   const Segment& whole = segment(0);
+  precompute_.laplacian += whole.laplacian_ms;
   precompute_.factor = whole.factor_ms;
   segments_[0]->factor_reported = true;
   precompute_.total = ms_since(start);
@@ -103,8 +105,10 @@ const CutSession::Segment& CutSession::segment(int label) {
       edge_used[geometry_.topology.face_edges(f, k)] = 1;
     }
   }
-  const auto t = std::chrono::steady_clock::now();
+  auto t = std::chrono::steady_clock::now();
   seg->laplacian = laplacian(mesh_.vertex_count(), geometry_.topology.edges, weights_, &edge_used);
+  seg->laplacian_ms = ms_since(t);
+  t = std::chrono::steady_clock::now();
   seg->solver = std::make_unique<HarmonicSolver>(seg->laplacian);
   seg->factor_ms = ms_since(t);
   return *segments_.emplace(label, std::move(seg)).first->second;
@@ -132,7 +136,7 @@ CutResult CutSession::cut(const CutRequest& request) {
     if (count > votes[result.segment]) result.segment = label;
   const Segment& seg = segment(result.segment);
   if (!seg.factor_reported) {  // a new segment's factorization is reported apart from the stroke
-    result.timings.factor = seg.factor_ms;
+    result.timings.factor = seg.laplacian_ms + seg.factor_ms;
     segments_[result.segment]->factor_reported = true;
   }
   restrict_pairs(result.samples, seg.vertices, "a point lies outside the segment the stroke is on");
