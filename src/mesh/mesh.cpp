@@ -1,7 +1,6 @@
 #include "icutter/mesh.h"
 
 #include <Eigen/Geometry>
-
 #include <map>
 
 namespace icutter {
@@ -11,14 +10,19 @@ std::vector<int> input_face_labels(const Mesh& mesh, const std::vector<int>& tri
   // Triangles of one input face are consecutive: sum the area per label within the run.
   const int nf = mesh.face_count();
   for (int begin = 0; begin < nf;) {
-    int end = begin;
     const int face = mesh.input_face[begin];
+    int end = begin + 1;
+    while (end < nf && mesh.input_face[end] == face) ++end;
+    if (end == begin + 1) {  // a triangle in the input: nothing to weigh
+      labels[face] = triangle_labels[begin];
+      begin = end;
+      continue;
+    }
     std::map<int, double> area_of_label;
-    for (; end < nf && mesh.input_face[end] == face; ++end) {
-      const Eigen::Vector3d a = mesh.V.row(mesh.F(end, 0)), b = mesh.V.row(mesh.F(end, 1)),
-                            c = mesh.V.row(mesh.F(end, 2));
+    for (int t = begin; t < end; ++t) {
+      const Eigen::Vector3d a = mesh.V.row(mesh.F(t, 0)), b = mesh.V.row(mesh.F(t, 1)), c = mesh.V.row(mesh.F(t, 2));
       // A tiny floor keeps zero-area triangles voting when a face has nothing else.
-      area_of_label[triangle_labels[end]] += (b - a).cross(c - a).norm() + 1e-300;
+      area_of_label[triangle_labels[t]] += (b - a).cross(c - a).norm() + 1e-300;
     }
     int best = triangle_labels[begin];
     double best_area = -1;
@@ -27,7 +31,6 @@ std::vector<int> input_face_labels(const Mesh& mesh, const std::vector<int>& tri
     labels[face] = best;
     begin = end;
   }
-  // Input faces that gave no triangle: the label of a triangle sharing an input vertex.
   if (!mesh.dropped_faces.empty()) {
     std::vector<int> triangle_of_vertex(mesh.vertex_count(), -1);
     for (int f = 0; f < nf; ++f)
