@@ -172,7 +172,9 @@ TEST(Candidates, CentrednessAndConcavenessFollowTheFormulas) {
   for (int v = 0; v < s.mesh.vertex_count(); ++v) south = s.mesh.V(v, 2) < s.mesh.V(south, 2) ? v : south;
   for (int v = 0; v < s.mesh.vertex_count(); ++v)
     if (s.mesh.V(v, 2) > 0.99) pairs.push_back({v, south, 1.0});
-  auto candidates = isoline_candidates(s.mesh, g, f, s.all, pairs);
+  CutOptions paper;
+  paper.isovalue_range = IsovalueRange::Unit;
+  auto candidates = isoline_candidates(s.mesh, g, f, s.all, pairs, paper);
   ASSERT_EQ(candidates.size(), 15u);
   for (const auto& c : candidates) {
     EXPECT_TRUE(c.valid);
@@ -184,6 +186,33 @@ TEST(Candidates, CentrednessAndConcavenessFollowTheFormulas) {
   for (const auto& c : candidates) EXPECT_DOUBLE_EQ(c.concaveness, 1.0);
   const int chosen = choose_isoline(candidates);
   EXPECT_TRUE(chosen == 7 || chosen == 8);
+}
+
+// On a sphere, the height z is uniform by area (Archimedes): a field a + b z has its
+// trimmed range at a + b (2 trim - 1) and a + b (1 - 2 trim).
+TEST(Candidates, IsovaluesSpreadOverTheTrimmedFieldRange) {
+  SphereField s;
+  MeshGeometry g = compute_geometry(s.mesh);
+  CutOptions options;  // FieldRange, trim 0.01
+  for (const auto& [a, b] : {std::pair{0.5, 0.5}, std::pair{0.5, 0.04}, std::pair{-3.0, 10.0}}) {
+    const Eigen::VectorXd f = (a + b * s.field.array()).matrix();
+    const auto [lo, hi] = isovalue_range(s.mesh, g, f, s.all, options);
+    EXPECT_NEAR(lo, a + b * (2 * 0.01 - 1), 0.01 * b) << a << " " << b;
+    EXPECT_NEAR(hi, a + b * (1 - 2 * 0.01), 0.01 * b) << a << " " << b;
+    const auto candidates = isoline_candidates(s.mesh, g, f, s.all, {}, options);
+    for (const auto& c : candidates) EXPECT_NEAR(c.value, lo + (hi - lo) * c.index / 16.0, 1e-12);
+  }
+  // Trim 0: the extremes of the faces' mean values; Unit: [0, 1]; a constant field: [0, 1].
+  options.range_trim = 0;
+  const auto [lo0, hi0] = isovalue_range(s.mesh, g, s.field, s.all, options);
+  EXPECT_GT(lo0, -1.0);
+  EXPECT_LT(lo0, -0.95);
+  EXPECT_LT(hi0, 1.0);
+  EXPECT_GT(hi0, 0.95);
+  EXPECT_EQ(isovalue_range(s.mesh, g, Eigen::VectorXd::Constant(s.mesh.vertex_count(), 0.3), s.all, options),
+            std::make_pair(0.0, 1.0));
+  options.isovalue_range = IsovalueRange::Unit;
+  EXPECT_EQ(isovalue_range(s.mesh, g, s.field, s.all, options), std::make_pair(0.0, 1.0));
 }
 
 TEST(Split, PiecesCoverTheAreaAndShareCutVertices) {

@@ -261,7 +261,8 @@ TEST(PrincipalCurvatures, CylinderInteriorRings) {
   const int around = 64, along = 25;
   for (bool capped : {false, true}) {
     const Mesh mesh = cylinder(1.0, 4.0, around, along, capped);
-    const MeshGeometry g = compute_geometry(mesh);
+    // kmin is 0 there up to rounding, so only the mean-curvature rule says "not concave".
+    const MeshGeometry g = compute_geometry(mesh, ConcavityRule::MeanCurvature);
     Range kmin, kmax;
     for (int k = 2; k < along - 2; ++k)
       for (int i = 0; i < around; ++i) {
@@ -319,8 +320,8 @@ TEST(Concavity, TorusInnerEquator) {
   for (const Case c : {Case{2.0, 0.5, false}, Case{1.0, 0.6, true}}) {
     const int nu = 256, nv = 64;
     const Mesh mesh = torus(c.R, c.r, nu, nv);
-    const MeshGeometry g = compute_geometry(mesh);
-    const MeshGeometry h = compute_geometry(mesh, ConcavityRule::MinCurvature);
+    const MeshGeometry g = compute_geometry(mesh, ConcavityRule::MeanCurvature);
+    const MeshGeometry h = compute_geometry(mesh);  // MinCurvature, the default
     const double inner_kmin = -1.0 / (c.R - c.r), outer_kmin = 1.0 / (c.R + c.r), tube = 1.0 / c.r;
     Range inner_min, inner_max;
     double worst = 0;
@@ -353,7 +354,7 @@ TEST(Concavity, RulesOnGivenCurvatures) {
   k.kmax = Eigen::Vector4d(1, 1, 1, 0.0);
   EXPECT_EQ(concave_vertices(k, ConcavityRule::MeanCurvature), (std::vector<char>{1, 0, 0, 1}));
   EXPECT_EQ(concave_vertices(k, ConcavityRule::MinCurvature), (std::vector<char>{1, 1, 0, 1}));
-  EXPECT_EQ(concave_vertices(k), concave_vertices(k, ConcavityRule::MeanCurvature));
+  EXPECT_EQ(concave_vertices(k), concave_vertices(k, ConcavityRule::MinCurvature));
 }
 
 // ---------------------------------------------------------------- robustness, determinism
@@ -441,14 +442,20 @@ TEST(Geometry, FelineFinishesWithFiniteValues) {
   EXPECT_TRUE(all_finite(g));
   const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
   const long concave = std::count(g.concave.begin(), g.concave.end(), 1);
+  const std::vector<char> by_mean = concave_vertices(k, ConcavityRule::MeanCurvature);
+  const long concave_by_mean = std::count(by_mean.begin(), by_mean.end(), 1);
   std::printf(
       "[ timing ] feline %d v, %d f, %d component(s): compute_geometry %.1f ms (vertex_normals %.1f ms, "
-      "principal_curvatures %.1f ms); %.1f%% concave (mean curvature)\n",
+      "principal_curvatures %.1f ms); %.1f%% concave (kmin < 0), %.1f%% (H < 0)\n",
       mesh.vertex_count(), mesh.face_count(), g.components.count, ms(t1 - t0), ms(t2 - t1), ms(t3 - t2),
-      100.0 * concave / mesh.vertex_count());
+      100.0 * concave / mesh.vertex_count(), 100.0 * concave_by_mean / mesh.vertex_count());
   EXPECT_EQ(mesh.vertex_count(), 49864);
-  EXPECT_GT(concave, 0);
-  EXPECT_LT(concave, mesh.vertex_count() / 2);
+  // Every H < 0 vertex has kmin < 0; a closed surface is mostly convex by mean curvature.
+  EXPECT_GT(concave_by_mean, 0);
+  EXPECT_LT(concave_by_mean, mesh.vertex_count() / 2);
+  EXPECT_GE(concave, concave_by_mean);
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    if (by_mean[v]) ASSERT_TRUE(g.concave[v]) << v;
 }
 
 }  // namespace

@@ -26,9 +26,16 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_option("--methods", c.methods,
                 "Methods side by side, the first is the default (default: icutter naive cross-boundary uniform "
                 "cotangent). Known: " +
-                    known)
+                    known + "; several joined by '+' make one method (concavity-kmin+feature-none)")
       ->delimiter(',')
-      ->check(CLI::IsMember(eval_method_names()));
+      ->check([](const std::string& name) -> std::string {
+        try {
+          eval_method(name);
+          return "";
+        } catch (const std::exception& e) {
+          return e.what();
+        }
+      });
   e->add_option("--variants", c.variants, "Roughened strokes per part")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();

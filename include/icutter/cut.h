@@ -24,8 +24,21 @@ enum class RegionRule {
                        // outside: 64.3%, but fragile where the field is flat near the T_b
 };
 
+// Where the N isovalues lie. The paper takes i / (N + 1), which assumes the field spans
+// [0, 1]. The averaged field does not: each pair's field is a dipole that is near 1 and 0
+// only close to its two vertices, so most of the mesh lies in a narrow band around 0.5
+// and most of the 15 isolines are small loops around the T_f or the T_b (measured on the
+// benchmark, README "Cut quality").
+enum class IsovalueRange {
+  Unit,        // [choice] the paper's literal i / (N + 1)
+  FieldRange,  // [choice, default] i / (N + 1) of the field's range over the segment, with
+               // range_trim of the area cut off at each end (the spikes at the pair vertices)
+};
+
 struct CutOptions {
   int isoline_count = 15;  // N
+  IsovalueRange isovalue_range = IsovalueRange::FieldRange;
+  double range_trim = 0.01;  // area fraction; 0: the field's minimum and maximum
   double k_gamma = 5;
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
@@ -46,6 +59,13 @@ struct IsolineCandidate {
   // first_face; its face list only after fill_region_faces.
   LevelRegion region;
 };
+
+// The values the isolines are spread over: [0, 1] for Unit; for FieldRange the field
+// values with range_trim of the segment's area (faces by their mean value) below and
+// above, found with a 4096-bin area histogram (so to 1/4096 of the field's span). A field
+// that is constant over the segment gives [0, 1]. O(#F).
+std::pair<double, double> isovalue_range(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
+                                         const std::vector<char>& segment_faces, const CutOptions& options);
 
 // Builds the N candidates on `field` restricted to the segment's faces (#F mask), in one
 // sweep over the faces. pairs: the used foreground/background pairs (T_f, T_b).

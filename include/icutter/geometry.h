@@ -33,13 +33,14 @@ struct PrincipalCurvatures {
 PrincipalCurvatures principal_curvatures(const Mesh& mesh, const RowMatrixX3d& normals);
 
 enum class ConcavityRule {
-  MeanCurvature,  // [choice, default] H = (kmin + kmax) / 2 < 0
-  MinCurvature,   // kmin < 0 (any concave direction)
+  // Measured on the benchmark (README "Cut quality"): kmin < 0 cuts better.
+  MeanCurvature,  // [choice] H = (kmin + kmax) / 2 < 0, ALGORITHM.md's default
+  MinCurvature,   // [choice, default] kmin < 0 (any concave direction)
 };
 
 // Per vertex: is it concave under `rule`.
 std::vector<char> concave_vertices(const PrincipalCurvatures& curvatures,
-                                   ConcavityRule rule = ConcavityRule::MeanCurvature);
+                                   ConcavityRule rule = ConcavityRule::MinCurvature);
 
 struct Components {
   std::vector<int> of_vertex;  // #V component id, 0..count-1, in order of first vertex
@@ -75,6 +76,6 @@ struct MeshGeometry {
   double mean_edge_length = 0;  // over the unique edges
 };
 
-MeshGeometry compute_geometry(const Mesh& mesh, ConcavityRule rule = ConcavityRule::MeanCurvature);
+MeshGeometry compute_geometry(const Mesh& mesh, ConcavityRule rule = ConcavityRule::MinCurvature);
 
 }  // namespace icutter

@@ -26,6 +26,34 @@ void relative_concaveness(std::vector<IsolineCandidate>& candidates, const std::
 
 }  // namespace
 
+std::pair<double, double> isovalue_range(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
+                                         const std::vector<char>& segment_faces, const CutOptions& options) {
+  if (options.isovalue_range == IsovalueRange::Unit) return {0.0, 1.0};
+  auto face_value = [&](int f) { return (field[mesh.F(f, 0)] + field[mesh.F(f, 1)] + field[mesh.F(f, 2)]) / 3; };
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest, total = 0;
+  for (int f = 0; f < mesh.face_count(); ++f)
+    if (segment_faces[f]) {
+      const double v = face_value(f);
+      lowest = std::min(lowest, v), highest = std::max(highest, v), total += geometry.face_area[f];
+    }
+  if (!(highest - lowest > 1e-12 * std::max(1.0, std::abs(highest)))) return {0.0, 1.0};
+  const double trim = std::clamp(options.range_trim, 0.0, 0.49);
+  if (trim == 0 || !(total > 0)) return {lowest, highest};
+  constexpr int bins = 4096;
+  std::vector<double> area(bins, 0.0);
+  const double scale = bins / (highest - lowest);
+  for (int f = 0; f < mesh.face_count(); ++f)
+    if (segment_faces[f])
+      area[std::min(bins - 1, static_cast<int>((face_value(f) - lowest) * scale))] += geometry.face_area[f];
+  // lo: the top of the bin where trim of the area is reached from below; hi: likewise from above.
+  int lo_bin = 0, hi_bin = bins - 1;
+  for (double sum = 0; lo_bin < bins - 1 && (sum += area[lo_bin]) < trim * total;) ++lo_bin;
+  for (double sum = 0; hi_bin > 0 && (sum += area[hi_bin]) < trim * total;) --hi_bin;
+  const double lo = lowest + (lo_bin + 1) / scale, hi = lowest + hi_bin / scale;
+  if (!(hi > lo)) return {lowest, highest};
+  return {lo, hi};
+}
+
 std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeometry& geometry,
                                                  const Eigen::VectorXd& field, const std::vector<char>& segment_faces,
                                                  const std::vector<VertexPair>& pairs, const CutOptions& options,
@@ -43,7 +71,8 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     }
   // One sweep over all N values; queries: each pair's T_f and T_b, then the peak.
   std::vector<double> values(N);
-  for (int i = 1; i <= N; ++i) values[i - 1] = double(i) / (N + 1);
+  const auto [lo, hi] = isovalue_range(mesh, geometry, field, segment_faces, options);
+  for (int i = 1; i <= N; ++i) values[i - 1] = lo + (hi - lo) * double(i) / (N + 1);
   std::vector<int> queries;
   queries.reserve(2 * pairs.size() + 1);
   for (const VertexPair& p : pairs) queries.push_back(p.foreground), queries.push_back(p.background);

@@ -1,4 +1,5 @@
 // The methods `icutter eval` compares (eval.h).
+#include <functional>
 #include <map>
 
 #include "icutter/eval.h"
@@ -8,15 +9,16 @@ namespace icutter {
 
 namespace {
 
-const std::map<std::string, EvalMethod>& methods() {
-  static const std::map<std::string, EvalMethod> all = [] {
-    std::map<std::string, EvalMethod> m;
+struct MethodChange {
+  std::string description;
+  std::function<void(EvalMethod&)> change;  // from the defaults
+};
+
+const std::map<std::string, MethodChange>& methods() {
+  static const std::map<std::string, MethodChange> all = [] {
+    std::map<std::string, MethodChange> m;
     auto add = [&](const std::string& name, const std::string& description, auto&& change) {
-      EvalMethod method;
-      method.name = name;
-      method.description = description;
-      change(method);
-      m[name] = method;
+      m[name] = {description, change};
     };
     add("icutter", "iCutter, the defaults", [](EvalMethod&) {});
     add("naive", "naive field: all T_f = 1, all T_b = 0 in one solve (paper 3.2.1)",
@@ -35,10 +37,12 @@ const std::map<std::string, EvalMethod>& methods() {
         [](EvalMethod& x) { x.cut.region_rule = RegionRule::MostForeground; });
     add("region-separates-pairs", "[choice] region rule SeparatesMostPairs",
         [](EvalMethod& x) { x.cut.region_rule = RegionRule::SeparatesMostPairs; });
-    add("concavity-kmin", "[choice] concave vertex: kmin < 0",
-        [](EvalMethod& x) { x.concavity = ConcavityRule::MinCurvature; });
     add("feature-none", "[choice] no feature point (k = 0)",
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::None; });
+    add("isovalues-unit", "[choice] the paper's literal isovalues i / (N + 1), not spread over the field's range",
+        [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
+    add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default; kmin < 0 is ours)",
+        [](EvalMethod& x) { x.concavity = ConcavityRule::MeanCurvature; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",
         [](EvalMethod& x) { x.part_holds_foreground = true; });
     return m;
@@ -50,20 +54,33 @@ const std::map<std::string, EvalMethod>& methods() {
 
 const std::vector<std::string>& eval_method_names() {
   static const std::vector<std::string> names = {
-      "icutter",        "naive",        "cross-boundary",         "cross-boundary-separates",
-      "uniform",        "cotangent",    "region-most-foreground", "region-separates-pairs",
-      "concavity-kmin", "feature-none", "part-foreground"};
+      "icutter",      "naive",           "cross-boundary",         "cross-boundary-separates",
+      "uniform",      "cotangent",       "region-most-foreground", "region-separates-pairs",
+      "feature-none", "part-foreground", "isovalues-unit",         "concavity-mean"};
   return names;
 }
 
 EvalMethod eval_method(const std::string& name) {
-  auto it = methods().find(name);
-  if (it == methods().end()) {
-    std::string known;
-    for (const std::string& n : eval_method_names()) known += (known.empty() ? "" : ", ") + n;
-    throw Error(Status::InvalidCutFile, "unknown method '" + name + "' (known: " + known + ")");
+  // "a+b": the changes of a, then those of b.
+  EvalMethod method;
+  method.name = name;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t plus = name.find('+', start);
+    const std::string part = name.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    auto it = methods().find(part);
+    if (it == methods().end()) {
+      std::string known;
+      for (const std::string& n : eval_method_names()) known += (known.empty() ? "" : ", ") + n;
+      throw Error(Status::InvalidCutFile,
+                  "unknown method '" + part + "' (known: " + known + ", or several joined by '+')");
+    }
+    it->second.change(method);
+    method.description += (method.description.empty() ? "" : "; ") + it->second.description;
+    if (plus == std::string::npos) break;
+    start = plus + 1;
   }
-  return it->second;
+  return method;
 }
 
 }  // namespace icutter

@@ -52,8 +52,10 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   const std::vector<int> labels = detail::triangle_labels(mesh, read_seg(seg_path.string()));
   CutSession session(mesh, detail::session_options(method));
   std::vector<char> part(mesh.face_count(), 0);
+  CutResult result;
   try {
-    for (int t : detail::cut_with(session, method, c.spec).part_triangles) part[t] = 1;
+    result = detail::cut_with(session, method, c.spec);
+    for (int t : result.part_triangles) part[t] = 1;
   } catch (const Error&) {
     // no cut: nothing is the part
   }
@@ -92,12 +94,37 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   Image near = render_mesh(mesh, user, colours), far = render_mesh(mesh, overview, colours);
   draw_segments(near, user, cut, {20, 20, 20}, 2.5, tolerance);
   for (const Stroke& s : c.spec.strokes) draw_polyline(near, s, {150, 40, 200}, 3);
+  // The foreground (red) and background (blue) points of the pairs the cut used.
+  for (const StrokeSample& sample : result.samples) {
+    if (!sample.used) continue;
+    for (const auto& [vertex, colour] :
+         {std::pair{sample.pair.foreground, Rgb{220, 30, 30}}, std::pair{sample.pair.background, Rgb{30, 60, 220}}})
+      if (auto px = user.project(mesh.V.row(vertex).transpose())) draw_polyline(near, {*px}, colour, 6);
+  }
   draw_segments(far, overview, cut, {20, 20, 20}, 2, tolerance);
   draw_segments(far, overview, stroke3d, {150, 40, 200}, 3, tolerance);
-  Image image(2 * user.width() + 8, user.height(), {255, 255, 255});
+  // Third: the field in the user's view, blue (0) to white to red (1), darker on every
+  // other of the N + 1 bands between the candidate isovalues.
+  std::vector<Rgb> field_colours(mesh.face_count(), rest);
+  if (result.field.size() == mesh.vertex_count()) {
+    const int bands = static_cast<int>(result.candidates.size()) + 1;
+    for (int t = 0; t < mesh.face_count(); ++t) {
+      const double f = std::clamp(
+          (result.field[mesh.F(t, 0)] + result.field[mesh.F(t, 1)] + result.field[mesh.F(t, 2)]) / 3, 0.0, 1.0);
+      const double shade = static_cast<int>(f * bands) % 2 ? 0.85 : 1.0;
+      const double r = f < 0.5 ? 2 * f : 1.0, b = f < 0.5 ? 1.0 : 2 * (1 - f), g = std::min(r, b);
+      field_colours[t] = {static_cast<std::uint8_t>(255 * r * shade), static_cast<std::uint8_t>(255 * g * shade),
+                          static_cast<std::uint8_t>(255 * b * shade)};
+    }
+  }
+  Image field = render_mesh(mesh, user, field_colours);
+  draw_segments(field, user, cut, {20, 20, 20}, 2.5, tolerance);
+  for (const Stroke& s : c.spec.strokes) draw_polyline(field, s, {150, 40, 200}, 2);
+  Image image(3 * user.width() + 16, user.height(), {255, 255, 255});
   for (int y = 0; y < user.height(); ++y)
     for (int x = 0; x < user.width(); ++x)
-      image.set(x, y, near.at(x, y)), image.set(user.width() + 8 + x, y, far.at(x, y));
+      image.set(x, y, near.at(x, y)), image.set(user.width() + 8 + x, y, far.at(x, y)),
+          image.set(2 * user.width() + 16 + x, y, field.at(x, y));
   const std::string file = name + ".png";
   write_png((dir / file).string(), image);
   CutFile cuts;
@@ -156,7 +183,7 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   });
   std::vector<Example> examples;
   for (std::size_t i : distinct_categories(results.cases, good, 3)) examples.push_back({i, "good"});
-  for (std::size_t i : distinct_categories(results.cases, bad, 5)) examples.push_back({i, "bad"});
+  for (std::size_t i : distinct_categories(results.cases, bad, 8)) examples.push_back({i, "bad"});
   const fs::path segs = options.seg_dir.empty() ? psb_all_humans(options.psb) : options.seg_dir;
   std::map<int, PsbModel> models;
   for (PsbModel& m : psb_models(options.psb, segs)) models[m.id] = std::move(m);
@@ -183,8 +210,10 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
      << summary_markdown(results) << "\n![success per category](success_by_category.svg)\n\n"
      << "![IoU histograms](iou_histograms.svg)\n\n## Examples (" << results.methods[0] << ")\n\n"
      << "Green: part and truth agree; orange: cut into the part but not in the true segment; blue: in the true "
-        "segment but missed; purple: the stroke; black: the cut. Left: the simulated user's view; right: the whole "
-        "mesh from the same side. Each image has its cut file beside it: `icutter cut "
+        "segment but missed; purple: the stroke; black: the cut; red and blue dots: the foreground and background "
+        "points of the pairs used. Left: the simulated user's view; middle: the whole "
+        "mesh from the same side; right: the field in the user's view (blue 0, white 0.5, red 1; bands between the "
+        "candidate isovalues). Each image has its cut file beside it: `icutter cut "
         "PSB/off/<model>.off --strokes examples/<name>.json` repeats it.\n\n";
   for (std::size_t e = 0; e < examples.size(); ++e) {
     const StrokeCase& c = results.cases[examples[e].index];
