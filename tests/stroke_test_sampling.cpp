@@ -56,7 +56,9 @@ TEST(Sampling, FeaturePointMovesOntoTheCrease) {
   const double crease_px = v.pixel_of_x(0);
   Stroke stroke;
   for (double py = 120; py <= 280; py += 2) stroke.emplace_back(crease_px + 8, py);
-  auto samples = sample_strokes({stroke}, v.context());
+  SamplingOptions paper;
+  paper.feature_rule = FeaturePointRule::MinCurvature;
+  auto samples = sample_strokes({stroke}, v.context(), paper);
   ASSERT_GT(samples.size(), 25u);
   int on_crease = 0, used = 0;
   for (const StrokeSample& s : samples) {
@@ -80,11 +82,30 @@ TEST(Sampling, NoFeatureRuleKeepsTheStrokePoint) {
   Stroke stroke;
   for (double py = 150; py <= 250; py += 5) stroke.emplace_back(v.pixel_of_x(0) + 8, py);
   SamplingOptions options;
-  options.feature_rule = FeaturePointRule::None;
+  EXPECT_EQ(options.feature_rule, FeaturePointRule::None);  // the default, measured best
   for (const StrokeSample& s : sample_strokes({stroke}, v.context(), options)) {
     EXPECT_EQ(s.k, 0);
     EXPECT_DOUBLE_EQ(s.pair.mu, 10.0);
   }
+}
+
+TEST(Sampling, AStrokeThatTurnsBackKeepsTheForegroundOnOneSide) {
+  Valley v;
+  // Down and up again along the same line, three times: every normal points the same way.
+  Stroke scribble;
+  for (int pass = 0; pass < 3; ++pass)
+    for (double t = 0; t <= 100; t += 4) scribble.emplace_back(v.pixel_of_x(0) + 8, pass % 2 ? 250 - t : 150 + t);
+  const auto samples = sample_strokes({scribble}, v.context());
+  ASSERT_GT(samples.size(), 40u);
+  int right = 0, left = 0;
+  for (const StrokeSample& s : samples) (s.normal.x() > 0 ? right : left)++;
+  EXPECT_TRUE(right == 0 || left == 0) << right << " right, " << left << " left";
+  // A U-turn drawn as a smooth arc keeps the paper's rule: the normal turns with it.
+  Stroke arc;
+  for (int k = 0; k <= 40; ++k)
+    arc.emplace_back(400 + 60 * std::cos(M_PI * k / 40.0), 200 + 60 * std::sin(M_PI * k / 40.0));
+  const auto turned = sample_strokes({arc}, v.context());
+  EXPECT_LT(turned.front().normal.dot(turned.back().normal), -0.9);
 }
 
 TEST(Sampling, PairsOffTheMeshAreDroppedWithAReason) {

@@ -39,6 +39,16 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_option("--variants", c.variants, "Roughened strokes per part")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
+  e->add_option("--offset-px", c.offset_px, "Each variant is shifted off the boundary by up to this many pixels")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  e->add_option("--wobble-px", c.wobble_px, "Amplitude of each variant's low-frequency wobble, at most")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  e->add_option("--end-change", c.end_change,
+                "Each variant's ends are cut short or overshoot by up to this fraction of its length")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
   e->add_flag("--no-full", c.no_full, "Skip the full-segmentation mode");
   e->add_flag("--diagnose", c.diagnose,
               "For each failure of the default method, try every candidate isoline: did the choice or the field fail?");
@@ -74,6 +84,9 @@ int run_eval_command(const EvalCommand& c) {
   options.category = c.category;
   for (const std::string& name : c.methods) options.methods.push_back(eval_method(name));
   options.variants = c.variants;
+  options.offset_px = c.offset_px;
+  options.wobble_px = c.wobble_px;
+  options.end_change = c.end_change;
   options.full_segmentation = !c.no_full;
   options.diagnose = c.diagnose;
   options.threads = c.threads;

@@ -15,6 +15,7 @@ struct EvalCommand {
   std::string category;
   std::vector<std::string> methods;
   int variants = 3;
+  double offset_px = 4, wobble_px = 4, end_change = 0.15;  // the roughening (EvalOptions)
   bool no_full = false;
   bool diagnose = false;
   std::string report;

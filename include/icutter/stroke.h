@@ -15,8 +15,12 @@ namespace icutter {
 using Stroke = std::vector<Eigen::Vector2d>;  // pixel positions, in drawing order
 
 enum class FeaturePointRule {
-  MinCurvature,  // [choice, default] argmin kmin over the window; k = 0 if none is negative
-  None,          // ablation: k = 0 always (no feature point search)
+  // Measured on the benchmark (README "Cut quality"): without the search, more cuts succeed
+  // and they vary less between strokes; the paper's mu_i trusts the few samples whose
+  // stroke point is the window's most concave about 50 times more than the others.
+  MinCurvature,  // [choice] the paper's: argmin kmin over the window; k = 0 if none is negative
+  None,          // [choice, default] k = 0 always (no feature point search)
+  WeightOnly,    // [choice] k as MinCurvature sets mu_i, but the pair stays at S_i +- m d_NR
 };
 
 struct SamplingOptions {
@@ -28,7 +32,7 @@ struct SamplingOptions {
   // than max_samples * d_st (a scribble of 100,000 points), they are sampled every
   // total length / (max_samples - #strokes) px instead. More strokes than this: TooLarge.
   int max_samples = 2000;
-  FeaturePointRule feature_rule = FeaturePointRule::MinCurvature;
+  FeaturePointRule feature_rule = FeaturePointRule::None;
 };
 
 // One sample S_i of a stroke and what it produced.

@@ -37,8 +37,10 @@ const std::map<std::string, MethodChange>& methods() {
         [](EvalMethod& x) { x.cut.region_rule = RegionRule::MostForeground; });
     add("region-separates-pairs", "[choice] region rule SeparatesMostPairs",
         [](EvalMethod& x) { x.cut.region_rule = RegionRule::SeparatesMostPairs; });
-    add("feature-none", "[choice] no feature point (k = 0)",
-        [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::None; });
+    add("feature-min-curvature", "[choice] the paper's feature point: argmin kmin over the window, mu_i from it",
+        [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::MinCurvature; });
+    add("feature-weight-only", "[choice] the feature point sets mu_i only; the pair stays at S_i +- m d_NR",
+        [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::WeightOnly; });
     add("isovalues-unit", "[choice] the paper's literal isovalues i / (N + 1), not spread over the field's range",
         [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
     add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default; kmin < 0 is ours)",
@@ -53,10 +55,19 @@ const std::map<std::string, MethodChange>& methods() {
 }  // namespace
 
 const std::vector<std::string>& eval_method_names() {
-  static const std::vector<std::string> names = {
-      "icutter",      "naive",           "cross-boundary",         "cross-boundary-separates",
-      "uniform",      "cotangent",       "region-most-foreground", "region-separates-pairs",
-      "feature-none", "part-foreground", "isovalues-unit",         "concavity-mean"};
+  static const std::vector<std::string> names = {"icutter",
+                                                 "naive",
+                                                 "cross-boundary",
+                                                 "cross-boundary-separates",
+                                                 "uniform",
+                                                 "cotangent",
+                                                 "region-most-foreground",
+                                                 "region-separates-pairs",
+                                                 "feature-min-curvature",
+                                                 "feature-weight-only",
+                                                 "part-foreground",
+                                                 "isovalues-unit",
+                                                 "concavity-mean"};
   return names;
 }
 

@@ -41,7 +41,7 @@ std::vector<std::size_t> distinct_categories(const std::vector<StrokeCase>& case
 
 struct Example {
   std::size_t index;
-  std::string kind;  // "good" or "bad"
+  std::string kind;  // "good", "bad" (the worst) or "near" (IoU 0.8 to 0.9)
 };
 
 // Renders one case with the default method: the part the cut gives against the true one,
@@ -172,9 +172,12 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   write_text(dir / "cases.tsv", tsv.str());
 
   // Examples with the default method: good cuts and the worst failures, several categories.
-  std::vector<std::size_t> good, bad;
-  for (std::size_t i = 0; i < results.cases.size(); ++i)
-    (results.cases[i].outcomes[0].iou >= 0.9 ? good : bad).push_back(i);
+  std::vector<std::size_t> good, bad, near;
+  for (std::size_t i = 0; i < results.cases.size(); ++i) {
+    const double score = results.cases[i].outcomes[0].iou;
+    (score >= 0.9 ? good : bad).push_back(i);
+    if (score >= 0.8 && score < 0.9) near.push_back(i);
+  }
   std::stable_sort(good.begin(), good.end(), [&](std::size_t a, std::size_t b) {
     return results.cases[a].outcomes[0].iou > results.cases[b].outcomes[0].iou;
   });
@@ -183,7 +186,8 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   });
   std::vector<Example> examples;
   for (std::size_t i : distinct_categories(results.cases, good, 3)) examples.push_back({i, "good"});
-  for (std::size_t i : distinct_categories(results.cases, bad, 8)) examples.push_back({i, "bad"});
+  for (std::size_t i : distinct_categories(results.cases, bad, 6)) examples.push_back({i, "bad"});
+  for (std::size_t i : distinct_categories(results.cases, near, 4)) examples.push_back({i, "near"});
   const fs::path segs = options.seg_dir.empty() ? psb_all_humans(options.psb) : options.seg_dir;
   std::map<int, PsbModel> models;
   for (PsbModel& m : psb_models(options.psb, segs)) models[m.id] = std::move(m);
@@ -224,9 +228,13 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
     if (it == models.end() || c.human >= static_cast<int>(it->second.humans.size())) continue;
     const std::string file =
         render_example(c, method, it->second.mesh, it->second.humans[c.human], dir / "examples", name);
-    md << "### " << (examples[e].kind == "good" ? "Good" : "Bad") << ": " << c.category << " " << c.model
-       << ", segmentation " << c.human << ", segment " << c.label << ", variant " << c.variant << "\n\nIoU "
-       << fixed(o.iou, 3) << (o.error.empty() ? ", isoline " + std::to_string(o.chosen) : ", " + o.error) << "; area "
+    md << "### "
+       << (examples[e].kind == "good"  ? "Good"
+           : examples[e].kind == "bad" ? "Bad"
+                                       : "Near miss")
+       << ": " << c.category << " " << c.model << ", segmentation " << c.human << ", segment " << c.label
+       << ", variant " << c.variant << "\n\nIoU " << fixed(o.iou, 3)
+       << (o.error.empty() ? ", isoline " + std::to_string(o.chosen) : ", " + o.error) << "; area "
        << fixed(100 * c.area_fraction, 1) << "% of the mesh; other methods:";
     for (std::size_t m = 1; m < results.methods.size(); ++m)
       md << " " << results.methods[m] << " " << fixed(c.outcomes[m].iou, 3)

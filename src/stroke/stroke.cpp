@@ -72,6 +72,7 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
   for (int s = 0; s < static_cast<int>(strokes.size()); ++s) {
     const std::vector<Eigen::Vector2d> points = resample_polyline(cleaned[s], spacing);
     const int n = static_cast<int>(points.size());
+    Eigen::Vector2d previous_normal = Eigen::Vector2d::Zero();
     for (int i = 0; i < n; ++i) {
       StrokeSample sample;
       sample.stroke = s;
@@ -84,6 +85,10 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
       // N_i: the tangent (central differences) turned by 90 degrees.
       const Eigen::Vector2d tangent = (points[std::min(i + 1, n - 1)] - points[std::max(i - 1, 0)]).normalized();
       sample.normal = Eigen::Vector2d(-tangent.y(), tangent.x());
+      // Where the stroke turns back on itself (a scribble back and forth), the tangent
+      // flips: keep the foreground on the same side instead of swapping it at each turn.
+      if (sample.normal.dot(previous_normal) < 0) sample.normal = -sample.normal;
+      if (sample.normal.allFinite() && sample.normal.squaredNorm() > 0.5) previous_normal = sample.normal;
       const Projection centre = project(context, sample.pixel);
       sample.vertex = centre.vertex;
       sample.face = centre.face;
@@ -91,7 +96,7 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
       sample.d_nr = concave ? options.d_nr_concave : options.d_nr_convex;
       // Feature point: the window sample of least negative kmin; ties go to the smallest |j|.
       int k = 0;
-      if (options.feature_rule == FeaturePointRule::MinCurvature) {
+      if (options.feature_rule != FeaturePointRule::None) {
         double best = 0;
         for (int step = 0; step <= 2 * m; ++step) {
           const int j = (step % 2 == 1) ? -(step + 1) / 2 : step / 2;  // 0, -1, 1, -2, 2, ...
@@ -102,8 +107,9 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
         }
       }
       sample.k = k;
-      const Eigen::Vector2d feature = sample.pixel + k * sample.d_nr * sample.normal;
-      const double d_fb = (m + std::abs(k)) * sample.d_nr;
+      const int placed_k = options.feature_rule == FeaturePointRule::WeightOnly ? 0 : k;
+      const Eigen::Vector2d feature = sample.pixel + placed_k * sample.d_nr * sample.normal;
+      const double d_fb = (m + std::abs(placed_k)) * sample.d_nr;
       sample.foreground_pixel = feature + d_fb * sample.normal;
       sample.background_pixel = feature - d_fb * sample.normal;
       const Projection f = project(context, sample.foreground_pixel);
