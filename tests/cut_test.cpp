@@ -215,6 +215,70 @@ TEST(Candidates, IsovaluesSpreadOverTheTrimmedFieldRange) {
   EXPECT_EQ(isovalue_range(s.mesh, g, s.field, s.all, options), std::make_pair(0.0, 1.0));
 }
 
+// A capped tube (z from -2 to 2) with a field peaked at its middle: {F >= 0.5} is a band
+// |z| <= 1 with two boundary loops, and the rest falls into a bottom and a top piece.
+struct BandOnATube {
+  Mesh mesh = cylinder(1.0, 4.0, 32, 41, true);
+  EdgeTopology topology = edge_topology(mesh);
+  Eigen::VectorXd field;
+  std::vector<char> all = std::vector<char>(mesh.face_count(), 1);
+  BandOnATube() : field(mesh.vertex_count()) {
+    for (int v = 0; v < mesh.vertex_count(); ++v) field[v] = 1 - std::abs(mesh.V(v, 2)) / 2;
+  }
+  int vertex_at(double z) const {
+    int best = 0;
+    for (int v = 0; v < mesh.vertex_count(); ++v)
+      if (std::abs(mesh.V(v, 2) - z) < std::abs(mesh.V(best, 2) - z)) best = v;
+    return best;
+  }
+  IsolineCandidate band() const {
+    IsolineCandidate c;
+    c.index = 8;
+    c.value = 0.5;
+    c.valid = true;
+    c.region = superlevel_regions(mesh, topology, field, 0.5, all).at(0);
+    return c;
+  }
+};
+
+TEST(CutSides, TheLoopAroundTheBackgroundPieceIsTheCut) {
+  BandOnATube t;
+  IsolineCandidate c = t.band();
+  ASSERT_EQ(c.region.boundary.size(), 2u);
+  const std::vector<VertexPair> pairs = {{t.vertex_at(0.0), t.vertex_at(-1.5), 1.0}};
+  Eigen::VectorXd field = t.field;
+  ASSERT_TRUE(keep_background_piece(t.mesh, t.topology, field, t.all, pairs, c));
+  // One loop left, at z = -1; the top piece joined the region, its field raised to 0.5.
+  ASSERT_EQ(c.region.boundary.size(), 1u);
+  for (const EdgePoint& p : c.region.boundary[0].points) EXPECT_NEAR(p.position.z(), -1.0, 1e-9);
+  for (int v = 0; v < t.mesh.vertex_count(); ++v) {
+    if (t.mesh.V(v, 2) > 1.0 + 1e-9) EXPECT_EQ(field[v], 0.5);
+    if (t.mesh.V(v, 2) <= 1.0 + 1e-9) EXPECT_EQ(field[v], t.field[v]);
+  }
+  int top_faces = 0;
+  for (int f : c.region.faces) top_faces += t.mesh.V(t.mesh.F(f, 0), 2) > 1.5;
+  EXPECT_GT(top_faces, 0);
+}
+
+TEST(CutSides, NothingChangesWithOnePieceOrNoBackgroundOutside) {
+  BandOnATube t;
+  // Every T_b inside the region: no piece to keep.
+  IsolineCandidate c = t.band();
+  Eigen::VectorXd field = t.field;
+  EXPECT_FALSE(keep_background_piece(t.mesh, t.topology, field, t.all, {{t.vertex_at(0.0), t.vertex_at(0.5), 1.0}}, c));
+  EXPECT_EQ(field, t.field);
+  EXPECT_EQ(c.region.boundary.size(), 2u);
+  // A field rising along the tube: one loop, one piece.
+  for (int v = 0; v < t.mesh.vertex_count(); ++v) field[v] = (t.mesh.V(v, 2) + 2) / 4;
+  IsolineCandidate one;
+  one.value = 0.5;
+  one.region = superlevel_regions(t.mesh, t.topology, field, 0.5, t.all).at(0);
+  const Eigen::VectorXd before = field;
+  EXPECT_FALSE(
+      keep_background_piece(t.mesh, t.topology, field, t.all, {{t.vertex_at(1.0), t.vertex_at(-1.0), 1.0}}, one));
+  EXPECT_EQ(field, before);
+}
+
 TEST(Split, PiecesCoverTheAreaAndShareCutVertices) {
   SphereField s;
   SplitMesh split(s.mesh);

@@ -35,10 +35,21 @@ enum class IsovalueRange {
                // range_trim of the area cut off at each end (the spikes at the pair vertices)
 };
 
+// Which loops of the chosen region's boundary make the cut.
+enum class CutSides {
+  WholeBoundary,   // [choice] ALGORITHM.md's: every loop; the part is the smaller of the region
+                   // and all of the rest
+  BackgroundSide,  // [choice, default] only the loops around the rest's piece (connected
+                   // part of the segment outside the region) that holds most T_b; the other
+                   // pieces stay with the region. A band around a tube, or a body with
+                   // several limbs outside it, then cuts where the stroke is only.
+};
+
 struct CutOptions {
   int isoline_count = 15;  // N
   IsovalueRange isovalue_range = IsovalueRange::FieldRange;
   double range_trim = 0.01;  // area fraction; 0: the field's minimum and maximum
+  CutSides sides = CutSides::BackgroundSide;
   double k_gamma = 5;
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
@@ -78,6 +89,16 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
 // Lists the triangles of a candidate's region in candidate.region.faces (sorted). O(region).
 void fill_region_faces(const Mesh& mesh, const EdgeTopology& topology, const Eigen::VectorXd& field,
                        const std::vector<char>& segment_faces, IsolineCandidate& candidate);
+
+// CutSides::BackgroundSide for the chosen candidate (its region's faces filled): when the
+// rest of the segment outside the region falls into several pieces, raises the field to
+// the candidate's value on every piece but the one holding most T_b, and recomputes the
+// candidate's region on the changed field, so that its boundary is the loops around that
+// piece only. Returns false (and changes nothing) when the rest is one piece, or no T_b
+// lies outside the region. O(#F) when it acts; O(1) when the region has one boundary line.
+bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen::VectorXd& field,
+                           const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
+                           IsolineCandidate& candidate);
 
 // The 1-based index of the candidate with the largest score; 0 when none is valid.
 int choose_isoline(const std::vector<IsolineCandidate>& candidates);

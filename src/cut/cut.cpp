@@ -143,6 +143,61 @@ void fill_region_faces(const Mesh& mesh, const EdgeTopology& topology, const Eig
     if (segment_faces[f] && above(f)) region.faces.push_back(f);
 }
 
+bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen::VectorXd& field,
+                           const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
+                           IsolineCandidate& candidate) {
+  if (candidate.region.boundary.size() < 2 || candidate.region.faces.empty()) return false;
+  const int nf = mesh.face_count();
+  std::vector<char> in_region(nf, 0);
+  for (int f : candidate.region.faces) in_region[f] = 1;
+  // The pieces of the rest: faces of the segment outside the region, joined through edges.
+  std::vector<int> piece(nf, -1), stack;
+  int pieces = 0;
+  for (int seed = 0; seed < nf; ++seed) {
+    if (!segment_faces[seed] || in_region[seed] || piece[seed] >= 0) continue;
+    piece[seed] = pieces;
+    stack.push_back(seed);
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const int e = topology.face_edges(f, k);
+        for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) {
+          const int g = topology.edge_faces[j];
+          if (segment_faces[g] && !in_region[g] && piece[g] < 0) piece[g] = pieces, stack.push_back(g);
+        }
+      }
+    }
+    ++pieces;
+  }
+  if (pieces < 2) return false;
+  std::vector<int> piece_of_vertex(mesh.vertex_count(), -1);
+  for (int f = 0; f < nf; ++f)
+    if (piece[f] >= 0)
+      for (int k = 0; k < 3; ++k) piece_of_vertex[mesh.F(f, k)] = piece[f];
+  std::vector<int> votes(pieces, 0);
+  for (const VertexPair& p : pairs)
+    if (const int q = piece_of_vertex[p.background]; q >= 0) ++votes[q];
+  const int kept = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  if (votes[kept] == 0) return false;
+  const double value = candidate.value;
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    if (piece_of_vertex[v] >= 0 && piece_of_vertex[v] != kept && field[v] < value) field[v] = value;
+  // The region on the changed field: the one holding most T_f, as before.
+  std::vector<LevelRegion> regions = superlevel_regions(mesh, topology, field, value, segment_faces);
+  if (regions.empty()) return false;
+  std::vector<int> region_of_vertex(mesh.vertex_count(), -1);
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    for (int f : regions[r].faces)
+      for (int k = 0; k < 3; ++k) region_of_vertex[mesh.F(f, k)] = static_cast<int>(r);
+  std::vector<int> holds(regions.size(), 0);
+  for (const VertexPair& p : pairs)
+    if (const int r = region_of_vertex[p.foreground]; r >= 0 && field[p.foreground] >= value) ++holds[r];
+  const std::size_t best = std::max_element(holds.begin(), holds.end()) - holds.begin();
+  candidate.region = std::move(regions[best]);
+  return true;
+}
+
 int choose_isoline(const std::vector<IsolineCandidate>& candidates) {
   int best = 0;
   double best_score = -1;

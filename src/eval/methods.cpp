@@ -41,6 +41,8 @@ const std::map<std::string, MethodChange>& methods() {
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::MinCurvature; });
     add("feature-weight-only", "[choice] the feature point sets mu_i only; the pair stays at S_i +- m d_NR",
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::WeightOnly; });
+    add("sides-whole-boundary", "[choice] the cut is every loop of the region's boundary (ALGORITHM.md's)",
+        [](EvalMethod& x) { x.cut.sides = CutSides::WholeBoundary; });
     add("isovalues-unit", "[choice] the paper's literal isovalues i / (N + 1), not spread over the field's range",
         [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
     add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default; kmin < 0 is ours)",

@@ -28,13 +28,17 @@ void write_text(const fs::path& path, const std::string& text) {
 }
 
 // Up to `count` cases of `pool` (indices into cases), each from another category.
+// Up to `count` cases of the pool, one per category (per model when all are of one category).
 std::vector<std::size_t> distinct_categories(const std::vector<StrokeCase>& cases, const std::vector<std::size_t>& pool,
                                              std::size_t count) {
+  std::set<std::string> categories;
+  for (std::size_t i : pool) categories.insert(cases[i].category);
   std::vector<std::size_t> out;
   std::set<std::string> seen;
   for (std::size_t i : pool) {
     if (out.size() >= count) break;
-    if (seen.insert(cases[i].category).second) out.push_back(i);
+    const std::string key = categories.size() > 1 ? cases[i].category : std::to_string(cases[i].model);
+    if (seen.insert(key).second) out.push_back(i);
   }
   return out;
 }

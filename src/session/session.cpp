@@ -199,6 +199,8 @@ CutResult CutSession::cut(const CutRequest& request) {
     throw Error(Status::NoUsableIsoline, "no isoline of the field splits the segment the stroke is on");
   IsolineCandidate& chosen = result.candidates[result.chosen - 1];
   fill_region_faces(mesh_, geometry_.topology, result.field, seg.faces, chosen);
+  if (options_.cut.sides == CutSides::BackgroundSide)
+    keep_background_piece(mesh_, geometry_.topology, result.field, seg.faces, result.pairs, chosen);
   const int nf = mesh_.face_count();
   result.part_region.assign(nf, 0);
   auto above = [&](int f) {
