@@ -307,14 +307,13 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
       ids.size(), n, without_view, successes, 100 * rate, median(ious), ms_since(start) / 1000);
 
   ASSERT_GE(n, 30);
-  // Measured (Release, 3 models a category, segmentation _0, default options: region rule
-  // MajorityForeground, simulated zoom max_edge_px 12): 137 of 213 cases = 64.3% with IoU >= 0.9,
-  // median IoU 0.939, every part with a view. MostForeground instead: 54.5% (median 0.927); with a 5 px zoom limit
-  // 53.7% of 121 (92 parts without a view). Almost
-  // every failure is the isoline choice or no candidate inside the field's narrow step at the
-  // boundary (point constraints squash the field); see the printed diagnosis.
-  // The threshold sits about 9 points below the measured rate, to catch regressions.
-  EXPECT_GE(rate, 0.55) << "IoU >= 0.9 in " << successes << " of " << n << " cases";
+  // Measured (Release, 3 models a category, segmentation _0, default options): 171 of 213
+  // cases = 80.3% with IoU >= 0.9, median IoU 0.968. Before the isovalues were spread over
+  // the field's range (and with ALGORITHM.md's H < 0 concavity and feature points) it was
+  // 137 = 64.3%, median 0.939: the averaged field of point pairs lies in a narrow band
+  // around 0.5, between two of the paper's isovalues i / 16. The printed diagnosis splits
+  // the failures. The threshold sits about 8 points below the measured rate.
+  EXPECT_GE(rate, 0.72) << "IoU >= 0.9 in " << successes << " of " << n << " cases";
 }
 
 // The fast field (one factorization, sparse forward solves) equals the paper's per-pair

@@ -45,7 +45,8 @@ std::vector<std::size_t> distinct_categories(const std::vector<StrokeCase>& case
 
 struct Example {
   std::size_t index;
-  std::string kind;  // "good", "bad" (the worst) or "near" (IoU 0.8 to 0.9)
+  std::string kind;  // "good", "bad" (the worst), "near" (IoU 0.8 to 0.9) or "versus"
+  int other = 0;     // versus: the method that cut it, rendered below the default's
 };
 
 // Renders one case with the default method: the part the cut gives against the true one,
@@ -192,6 +193,25 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   for (std::size_t i : distinct_categories(results.cases, good, 3)) examples.push_back({i, "good"});
   for (std::size_t i : distinct_categories(results.cases, bad, 6)) examples.push_back({i, "bad"});
   for (std::size_t i : distinct_categories(results.cases, near, 4)) examples.push_back({i, "near"});
+  // Versus: the default fails where another method succeeds, by the largest IoU gap.
+  std::vector<std::pair<double, std::size_t>> gaps;
+  for (std::size_t i = 0; i < results.cases.size(); ++i) {
+    const auto& outcomes = results.cases[i].outcomes;
+    double gap = 0;
+    for (std::size_t m = 1; m < outcomes.size(); ++m)
+      if (outcomes[0].iou < 0.9 && outcomes[m].iou >= 0.9) gap = std::max(gap, outcomes[m].iou - outcomes[0].iou);
+    if (gap > 0) gaps.push_back({-gap, i});
+  }
+  std::sort(gaps.begin(), gaps.end());
+  std::vector<std::size_t> versus;
+  for (const auto& [gap, i] : gaps) versus.push_back(i);
+  for (std::size_t i : distinct_categories(results.cases, versus, 3)) {
+    const auto& outcomes = results.cases[i].outcomes;
+    int other = 1;
+    for (std::size_t m = 1; m < outcomes.size(); ++m)
+      if (outcomes[m].iou > outcomes[other].iou) other = static_cast<int>(m);
+    examples.push_back({i, "versus", other});
+  }
   const fs::path segs = options.seg_dir.empty() ? psb_all_humans(options.psb) : options.seg_dir;
   std::map<int, PsbModel> models;
   for (PsbModel& m : psb_models(options.psb, segs)) models[m.id] = std::move(m);
@@ -233,9 +253,10 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
     const std::string file =
         render_example(c, method, it->second.mesh, it->second.humans[c.human], dir / "examples", name);
     md << "### "
-       << (examples[e].kind == "good"  ? "Good"
-           : examples[e].kind == "bad" ? "Bad"
-                                       : "Near miss")
+       << (examples[e].kind == "good"     ? "Good"
+           : examples[e].kind == "bad"    ? "Bad"
+           : examples[e].kind == "versus" ? "Another method cut it"
+                                          : "Near miss")
        << ": " << c.category << " " << c.model << ", segmentation " << c.human << ", segment " << c.label
        << ", variant " << c.variant << "\n\nIoU " << fixed(o.iou, 3)
        << (o.error.empty() ? ", isoline " + std::to_string(o.chosen) : ", " + o.error) << "; area "
@@ -244,6 +265,13 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
       md << " " << results.methods[m] << " " << fixed(c.outcomes[m].iou, 3)
          << (m + 1 < results.methods.size() ? "," : "");
     md << ".\n\n![" << name << "](examples/" << file << ")\n\n";
+    if (examples[e].kind == "versus") {
+      const int m = examples[e].other;
+      const std::string other = render_example(
+          c, options.methods.empty() ? eval_method(results.methods[m]) : options.methods[m], it->second.mesh,
+          it->second.humans[c.human], dir / "examples", name + "_" + results.methods[m]);
+      md << "The same stroke cut by " << results.methods[m] << ":\n\n![" << name << "](examples/" << other << ")\n\n";
+    }
   }
   md << "Every case: [cases.tsv](cases.tsv).\n";
   write_text(dir / "README.md", md.str());
