@@ -1,5 +1,8 @@
 #include "icutter/cut.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -30,21 +33,43 @@ std::pair<double, double> isovalue_range(const Mesh& mesh, const MeshGeometry& g
                                          const std::vector<char>& segment_faces, const CutOptions& options) {
   if (options.isovalue_range == IsovalueRange::Unit) return {0.0, 1.0};
   auto face_value = [&](int f) { return (field[mesh.F(f, 0)] + field[mesh.F(f, 1)] + field[mesh.F(f, 2)]) / 3; };
-  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest, total = 0;
-  for (int f = 0; f < mesh.face_count(); ++f)
-    if (segment_faces[f]) {
-      const double v = face_value(f);
-      lowest = std::min(lowest, v), highest = std::max(highest, v), total += geometry.face_area[f];
-    }
+  // Two passes over the faces, each in parallel chunks: the extremes, then the histogram.
+  struct Extremes {
+    double lowest = std::numeric_limits<double>::infinity(), highest = -lowest, total = 0;
+  };
+  const tbb::blocked_range<int> faces(0, mesh.face_count(), 16384);
+  const Extremes e = tbb::parallel_reduce(
+      faces, Extremes{},
+      [&](const tbb::blocked_range<int>& r, Extremes x) {
+        for (int f = r.begin(); f < r.end(); ++f)
+          if (segment_faces[f]) {
+            const double v = face_value(f);
+            x.lowest = std::min(x.lowest, v), x.highest = std::max(x.highest, v), x.total += geometry.face_area[f];
+          }
+        return x;
+      },
+      [](Extremes a, const Extremes& b) {
+        return Extremes{std::min(a.lowest, b.lowest), std::max(a.highest, b.highest), a.total + b.total};
+      });
+  const double lowest = e.lowest, highest = e.highest, total = e.total;
   if (!(highest - lowest > 1e-12 * std::max(1.0, std::abs(highest)))) return {0.0, 1.0};
   const double trim = std::clamp(options.range_trim, 0.0, 0.49);
   if (trim == 0 || !(total > 0)) return {lowest, highest};
   constexpr int bins = 4096;
-  std::vector<double> area(bins, 0.0);
   const double scale = bins / (highest - lowest);
-  for (int f = 0; f < mesh.face_count(); ++f)
-    if (segment_faces[f])
-      area[std::min(bins - 1, static_cast<int>((face_value(f) - lowest) * scale))] += geometry.face_area[f];
+  using Histogram = std::vector<double>;
+  const Histogram area = tbb::parallel_reduce(
+      faces, Histogram(bins, 0.0),
+      [&](const tbb::blocked_range<int>& r, Histogram h) {
+        for (int f = r.begin(); f < r.end(); ++f)
+          if (segment_faces[f])
+            h[std::min(bins - 1, static_cast<int>((face_value(f) - lowest) * scale))] += geometry.face_area[f];
+        return h;
+      },
+      [](Histogram a, const Histogram& b) {
+        for (int i = 0; i < bins; ++i) a[i] += b[i];
+        return a;
+      });
   // lo: the top of the bin where trim of the area is reached from below; hi: likewise from above.
   int lo_bin = 0, hi_bin = bins - 1;
   for (double sum = 0; lo_bin < bins - 1 && (sum += area[lo_bin]) < trim * total;) ++lo_bin;
@@ -146,55 +171,99 @@ void fill_region_faces(const Mesh& mesh, const EdgeTopology& topology, const Eig
 bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen::VectorXd& field,
                            const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
                            IsolineCandidate& candidate) {
-  if (candidate.region.boundary.size() < 2 || candidate.region.faces.empty()) return false;
-  const int nf = mesh.face_count();
+  LevelRegion& region = candidate.region;
+  const int lines = static_cast<int>(region.boundary.size());
+  if (lines < 2 || region.faces.empty()) return false;
+  const int nf = mesh.face_count(), nv = mesh.vertex_count();
+  const double value = candidate.value;
   std::vector<char> in_region(nf, 0);
-  for (int f : candidate.region.faces) in_region[f] = 1;
-  // The pieces of the rest: faces of the segment outside the region, joined through edges.
-  std::vector<int> piece(nf, -1), stack;
-  int pieces = 0;
-  for (int seed = 0; seed < nf; ++seed) {
-    if (!segment_faces[seed] || in_region[seed] || piece[seed] >= 0) continue;
-    piece[seed] = pieces;
-    stack.push_back(seed);
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
-      for (int k = 0; k < 3; ++k) {
-        const int e = topology.face_edges(f, k);
-        for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) {
-          const int g = topology.edge_faces[j];
-          if (segment_faces[g] && !in_region[g] && piece[g] < 0) piece[g] = pieces, stack.push_back(g);
-        }
-      }
-    }
-    ++pieces;
+  for (int f : region.faces) in_region[f] = 1;
+  auto in_rest = [&](int f) { return segment_faces[f] && !in_region[f]; };
+  // A flood of the rest's faces (through edges) from each boundary line, from the faces at
+  // its first point's end below the value; floods that meet are one piece.
+  std::vector<int> mark(nv, -1);
+  for (int l = 0; l < lines; ++l) {
+    if (region.boundary[l].points.empty()) continue;
+    const EdgePoint& p = region.boundary[l].points.front();
+    mark[field[p.v0] < value ? p.v0 : p.v1] = l;
   }
-  if (pieces < 2) return false;
-  std::vector<int> piece_of_vertex(mesh.vertex_count(), -1);
+  std::vector<int> label(nf, -1), parent(lines);
+  std::vector<std::vector<int>> frontier(lines);
+  for (int l = 0; l < lines; ++l) parent[l] = l;
   for (int f = 0; f < nf; ++f)
-    if (piece[f] >= 0)
-      for (int k = 0; k < 3; ++k) piece_of_vertex[mesh.F(f, k)] = piece[f];
-  std::vector<int> votes(pieces, 0);
+    if (in_rest(f))
+      for (int k = 0; k < 3 && label[f] < 0; ++k)
+        if (const int l = mark[mesh.F(f, k)]; l >= 0) label[f] = l, frontier[l].push_back(f);
+  auto find = [&](int l) {
+    while (parent[l] != l) l = parent[l] = parent[parent[l]];
+    return l;
+  };
+  // One layer of every growing flood in turn, until at most one still grows: the others are
+  // then whole pieces, and the one left (if any) is everything else of the rest. Work: about
+  // the size of the smaller pieces, not of the whole rest.
+  int big = -1;
+  for (;;) {
+    std::vector<int> growing;
+    for (int l = 0; l < lines; ++l)
+      if (find(l) == l && !frontier[l].empty()) growing.push_back(l);
+    if (growing.size() <= 1) {
+      big = growing.empty() ? -1 : growing[0];
+      break;
+    }
+    for (int l : growing) {
+      if (find(l) != l) continue;  // joined another flood in this round
+      std::vector<int> next;
+      for (int f : frontier[l])
+        for (int k = 0; k < 3; ++k) {
+          const int e = topology.face_edges(f, k);
+          for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) {
+            const int g = topology.edge_faces[j];
+            if (!in_rest(g)) continue;
+            if (label[g] < 0) {
+              label[g] = l, next.push_back(g);
+            } else if (const int other = find(label[g]); other != l) {
+              parent[other] = l;
+              next.insert(next.end(), frontier[other].begin(), frontier[other].end());
+              frontier[other].clear();
+            }
+          }
+        }
+      frontier[l] = std::move(next);
+    }
+  }
+  std::vector<int> roots;
+  for (int l = 0; l < lines; ++l)
+    if (find(l) == l) roots.push_back(l);
+  if (roots.size() < 2) return false;
+  // The piece of each face of the rest and of its vertices: its flood's, else the big one's.
+  auto piece_of_face = [&](int f) { return label[f] >= 0 ? find(label[f]) : big; };
+  std::fill(mark.begin(), mark.end(), -1);
+  for (int f = 0; f < nf; ++f)
+    if (in_rest(f))
+      if (const int q = piece_of_face(f); q >= 0)
+        for (int k = 0; k < 3; ++k) mark[mesh.F(f, k)] = q;
+  std::vector<int> votes(lines, 0);
   for (const VertexPair& p : pairs)
-    if (const int q = piece_of_vertex[p.background]; q >= 0) ++votes[q];
+    if (const int q = mark[p.background]; q >= 0 && field[p.background] < value) ++votes[q];
   const int kept = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
   if (votes[kept] == 0) return false;
-  const double value = candidate.value;
-  for (int v = 0; v < mesh.vertex_count(); ++v)
-    if (piece_of_vertex[v] >= 0 && piece_of_vertex[v] != kept && field[v] < value) field[v] = value;
-  // The region on the changed field: the one holding most T_f, as before.
-  std::vector<LevelRegion> regions = superlevel_regions(mesh, topology, field, value, segment_faces);
-  if (regions.empty()) return false;
-  std::vector<int> region_of_vertex(mesh.vertex_count(), -1);
-  for (std::size_t r = 0; r < regions.size(); ++r)
-    for (int f : regions[r].faces)
-      for (int k = 0; k < 3; ++k) region_of_vertex[mesh.F(f, k)] = static_cast<int>(r);
-  std::vector<int> holds(regions.size(), 0);
-  for (const VertexPair& p : pairs)
-    if (const int r = region_of_vertex[p.foreground]; r >= 0 && field[p.foreground] >= value) ++holds[r];
-  const std::size_t best = std::max_element(holds.begin(), holds.end()) - holds.begin();
-  candidate.region = std::move(regions[best]);
+  // The boundary lines around the kept piece stay; the other pieces join the region, their
+  // field raised to the value.
+  std::vector<Polyline> kept_lines;
+  double length = 0;
+  for (int l = 0; l < lines; ++l)
+    if (find(l) == kept) length += region.boundary[l].length(), kept_lines.push_back(std::move(region.boundary[l]));
+  for (int f = 0; f < nf; ++f)
+    if (in_rest(f))
+      if (const int q = piece_of_face(f); q >= 0 && q != kept) {
+        region.faces.push_back(f);
+        for (int k = 0; k < 3; ++k) field[mesh.F(f, k)] = std::max(field[mesh.F(f, k)], value);
+      }
+  std::sort(region.faces.begin(), region.faces.end());
+  region.boundary = std::move(kept_lines);
+  region.length = length;
+  region.face_count = static_cast<int>(region.faces.size());
+  region.first_face = region.faces.front();
   return true;
 }
 
