@@ -174,26 +174,44 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
   LevelRegion& region = candidate.region;
   const int lines = static_cast<int>(region.boundary.size());
   if (lines < 2 || region.faces.empty()) return false;
-  const int nf = mesh.face_count(), nv = mesh.vertex_count();
+  const int nf = mesh.face_count();
   const double value = candidate.value;
   std::vector<char> in_region(nf, 0);
   for (int f : region.faces) in_region[f] = 1;
   auto in_rest = [&](int f) { return segment_faces[f] && !in_region[f]; };
-  // A flood of the rest's faces (through edges) from each boundary line, from the faces at
-  // its first point's end below the value; floods that meet are one piece.
-  std::vector<int> mark(nv, -1);
-  for (int l = 0; l < lines; ++l) {
-    if (region.boundary[l].points.empty()) continue;
-    const EdgePoint& p = region.boundary[l].points.front();
-    mark[field[p.v0] < value ? p.v0 : p.v1] = l;
-  }
-  std::vector<int> label(nf, -1), parent(lines);
+  // A flood of the rest's faces (through edges) from each boundary line: from the faces of
+  // the rest next to the faces its points cross; floods that meet are one piece.
+  std::vector<int> label(nf, -1), parent(lines), explored;
   std::vector<std::vector<int>> frontier(lines);
-  for (int l = 0; l < lines; ++l) parent[l] = l;
-  for (int f = 0; f < nf; ++f)
-    if (in_rest(f))
-      for (int k = 0; k < 3 && label[f] < 0; ++k)
-        if (const int l = mark[mesh.F(f, k)]; l >= 0) label[f] = l, frontier[l].push_back(f);
+  auto visit_neighbours = [&](int f, auto&& visit) {
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) visit(topology.edge_faces[j]);
+    }
+  };
+  auto edge_id = [&](int a, int b) {
+    const int i = std::min(a, b), j = std::max(a, b);
+    int lo = 0, hi = static_cast<int>(topology.edges.rows());
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (topology.edges(mid, 0) < i || (topology.edges(mid, 0) == i && topology.edges(mid, 1) < j))
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    return lo < topology.edges.rows() && topology.edges(lo, 0) == i && topology.edges(lo, 1) == j ? lo : -1;
+  };
+  for (int l = 0; l < lines; ++l) {
+    parent[l] = l;
+    for (const EdgePoint& p : region.boundary[l].points) {
+      const int e = edge_id(p.v0, p.v1);
+      if (e < 0) continue;
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j)
+        visit_neighbours(topology.edge_faces[j], [&](int g) {
+          if (in_rest(g) && label[g] < 0) label[g] = l, frontier[l].push_back(g), explored.push_back(g);
+        });
+    }
+  }
   auto find = [&](int l) {
     while (parent[l] != l) l = parent[l] = parent[parent[l]];
     return l;
@@ -214,20 +232,16 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
       if (find(l) != l) continue;  // joined another flood in this round
       std::vector<int> next;
       for (int f : frontier[l])
-        for (int k = 0; k < 3; ++k) {
-          const int e = topology.face_edges(f, k);
-          for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) {
-            const int g = topology.edge_faces[j];
-            if (!in_rest(g)) continue;
-            if (label[g] < 0) {
-              label[g] = l, next.push_back(g);
-            } else if (const int other = find(label[g]); other != l) {
-              parent[other] = l;
-              next.insert(next.end(), frontier[other].begin(), frontier[other].end());
-              frontier[other].clear();
-            }
+        visit_neighbours(f, [&](int g) {
+          if (!in_rest(g)) return;
+          if (label[g] < 0) {
+            label[g] = l, next.push_back(g), explored.push_back(g);
+          } else if (const int other = find(label[g]); other != l) {
+            parent[other] = l;
+            next.insert(next.end(), frontier[other].begin(), frontier[other].end());
+            frontier[other].clear();
           }
-        }
+        });
       frontier[l] = std::move(next);
     }
   }
@@ -235,16 +249,21 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
   for (int l = 0; l < lines; ++l)
     if (find(l) == l) roots.push_back(l);
   if (roots.size() < 2) return false;
-  // The piece of each face of the rest and of its vertices: its flood's, else the big one's.
+  // The piece of each face of the rest: its flood's, else the big one's. Each T_b below the
+  // value votes for the piece of a face that holds it: a flooded one, else the big one.
   auto piece_of_face = [&](int f) { return label[f] >= 0 ? find(label[f]) : big; };
-  std::fill(mark.begin(), mark.end(), -1);
-  for (int f = 0; f < nf; ++f)
-    if (in_rest(f))
-      if (const int q = piece_of_face(f); q >= 0)
-        for (int k = 0; k < 3; ++k) mark[mesh.F(f, k)] = q;
-  std::vector<int> votes(lines, 0);
+  std::vector<std::pair<int, int>> background;  // vertex, piece
   for (const VertexPair& p : pairs)
-    if (const int q = mark[p.background]; q >= 0 && field[p.background] < value) ++votes[q];
+    if (field[p.background] < value) background.push_back({p.background, big});
+  std::sort(background.begin(), background.end());
+  for (int f : explored)
+    for (int k = 0; k < 3; ++k) {
+      auto it = std::lower_bound(background.begin(), background.end(), std::pair{mesh.F(f, k), -1});
+      for (; it != background.end() && it->first == mesh.F(f, k); ++it) it->second = find(label[f]);
+    }
+  std::vector<int> votes(lines, 0);
+  for (const auto& [vertex, piece] : background)
+    if (piece >= 0) ++votes[piece];
   const int kept = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
   if (votes[kept] == 0) return false;
   // The boundary lines around the kept piece stay; the other pieces join the region, their
@@ -253,12 +272,17 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
   double length = 0;
   for (int l = 0; l < lines; ++l)
     if (find(l) == kept) length += region.boundary[l].length(), kept_lines.push_back(std::move(region.boundary[l]));
-  for (int f = 0; f < nf; ++f)
-    if (in_rest(f))
-      if (const int q = piece_of_face(f); q >= 0 && q != kept) {
-        region.faces.push_back(f);
-        for (int k = 0; k < 3; ++k) field[mesh.F(f, k)] = std::max(field[mesh.F(f, k)], value);
-      }
+  auto absorb = [&](int f) {
+    region.faces.push_back(f);
+    for (int k = 0; k < 3; ++k) field[mesh.F(f, k)] = std::max(field[mesh.F(f, k)], value);
+  };
+  if (big >= 0 && big != kept) {  // the unflooded rest goes too: one pass over the faces
+    for (int f = 0; f < nf; ++f)
+      if (in_rest(f) && piece_of_face(f) != kept) absorb(f);
+  } else {
+    for (int f : explored)
+      if (piece_of_face(f) != kept) absorb(f);
+  }
   std::sort(region.faces.begin(), region.faces.end());
   region.boundary = std::move(kept_lines);
   region.length = length;
