@@ -126,6 +126,19 @@ TEST_F(HostileFiles, TruncatedAtEveryByte) {
   std::cout << "[hostile] truncations: " << refused << " refused, " << loaded << " loaded (OBJ prefixes, whitespace)\n";
 }
 
+// Regression files named after the bug they found (tests/regressions/), each refused with
+// a one-line ParseError.
+TEST_F(HostileFiles, RegressionFilesFromTheFuzzer) {
+  // fuzz_ply, out of memory: a binary header with a second "format ascii" line and a second
+  // header after garbage; CGAL took the first format and read a text digit as a list length.
+  const fs::path dir = fs::path(ICUTTER_SOURCE_DIR) / "tests" / "regressions";
+  const std::string bytes = read_bytes(dir / "ply_two_format_lines_cgal_reads_binary_as_ascii.ply");
+  ASSERT_FALSE(bytes.empty());
+  const Outcome outcome = load("two_formats.ply", bytes);
+  EXPECT_EQ(outcome.status, Status::ParseError) << outcome.message;
+  EXPECT_NE(outcome.message.find("second ply format line"), std::string::npos) << outcome.message;
+}
+
 TEST_F(HostileFiles, GarbageBytes) {
   std::mt19937 rng(2026);
   int refused = 0;

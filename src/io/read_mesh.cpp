@@ -606,6 +606,9 @@ class PlyReader {
       if (tokens.empty() || tokens[0] == "comment" || tokens[0] == "obj_info") continue;
       if (tokens[0] == "format") {
         if (tokens.size() < 2) throw Error(Status::ParseError, "the ply format line names no format" + where);
+        // CGAL keeps the first format line and this walk would check the data by the last:
+        // the two would disagree about the data (and CGAL take a list length from text).
+        if (has_format_) throw Error(Status::ParseError, "a second ply format line" + where);
         if (tokens[1] == "ascii")
           format_ = Format::Ascii;
         else if (tokens[1] == "binary_little_endian")
