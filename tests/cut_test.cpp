@@ -188,6 +188,53 @@ TEST(Candidates, CentrednessAndConcavenessFollowTheFormulas) {
   EXPECT_TRUE(chosen == 7 || chosen == 8);
 }
 
+// Pairs straddling the equator and the stroke along it: the isolines near the equator run
+// along the stroke (near_stroke about 1), those far from it not at all (0), and the score
+// carries the factor; without near_stroke every factor is 1.
+TEST(Candidates, NearnessToTheStrokeScalesTheScore) {
+  SphereField s;
+  MeshGeometry g = compute_geometry(s.mesh);
+  const Eigen::VectorXd f = (s.field.array() + 1) / 2;
+  std::vector<VertexPair> pairs;
+  std::vector<int> stroke;
+  for (int v = 0; v < s.mesh.vertex_count(); ++v) {
+    const double z = s.mesh.V(v, 2);
+    if (std::abs(z) < 0.03) stroke.push_back(v);
+    if (std::abs(z - 0.1) < 0.03) pairs.push_back({v, v, 1.0});
+  }
+  // Each foreground vertex with the vertex mirrored below the equator as its background.
+  for (VertexPair& p : pairs) {
+    int mirror = 0;
+    const Eigen::RowVector3d target(s.mesh.V(p.foreground, 0), s.mesh.V(p.foreground, 1), -s.mesh.V(p.foreground, 2));
+    for (int v = 0; v < s.mesh.vertex_count(); ++v)
+      if ((s.mesh.V.row(v) - target).squaredNorm() < (s.mesh.V.row(mirror) - target).squaredNorm()) mirror = v;
+    p.background = mirror;
+  }
+  ASSERT_GT(pairs.size(), 10u);
+  ASSERT_GT(stroke.size(), 10u);
+  const auto candidates = isoline_candidates(s.mesh, g, f, s.all, pairs, {}, nullptr, stroke);
+  int near = 0, far = 0;
+  for (const auto& c : candidates) {
+    if (!c.valid) continue;
+    const double z = 2 * c.value - 1;  // the isoline's height
+    if (std::abs(z) < 0.05) {
+      EXPECT_GT(c.near_stroke, 0.95) << z;
+      ++near;
+    }
+    if (std::abs(z) > 0.4) {
+      EXPECT_EQ(c.near_stroke, 0.0) << z;
+      ++far;
+    }
+    EXPECT_DOUBLE_EQ(c.score, c.centerness * c.concaveness * c.near_stroke);
+  }
+  EXPECT_GT(near, 0);
+  EXPECT_GT(far, 0);
+  CutOptions paper;
+  paper.near_stroke = false;
+  for (const auto& c : isoline_candidates(s.mesh, g, f, s.all, pairs, paper, nullptr, stroke))
+    EXPECT_EQ(c.near_stroke, 1.0);
+}
+
 // On a sphere, the height z is uniform by area (Archimedes): a field a + b z has its
 // trimmed range at a + b (2 trim - 1) and a + b (1 - 2 trim).
 TEST(Candidates, IsovaluesSpreadOverTheTrimmedFieldRange) {

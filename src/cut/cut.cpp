@@ -27,6 +27,28 @@ void relative_concaveness(std::vector<IsolineCandidate>& candidates, const std::
   }
 }
 
+// The fraction of the lines' length whose segments have their midpoint within `radius` of
+// one of `points` (mesh vertices). O(segments x points).
+double length_near(const std::vector<Polyline>& lines, const Mesh& mesh, const std::vector<int>& points,
+                   double radius) {
+  double near = 0, total = 0;
+  for (const Polyline& line : lines) {
+    const std::size_t n = line.points.size();
+    for (std::size_t k = 0; k + 1 < n + (line.closed && n > 2 ? 1 : 0); ++k) {
+      const Eigen::Vector3d a = line.points[k].position, b = line.points[(k + 1) % n].position;
+      const Eigen::Vector3d mid = (a + b) / 2;
+      const double length = (b - a).norm();
+      total += length;
+      for (int v : points)
+        if ((mesh.V.row(v).transpose() - mid).squaredNorm() <= radius * radius) {
+          near += length;
+          break;
+        }
+    }
+  }
+  return total > 0 ? near / total : 0;
+}
+
 }  // namespace
 
 std::pair<double, double> isovalue_range(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
@@ -82,7 +104,7 @@ std::pair<double, double> isovalue_range(const Mesh& mesh, const MeshGeometry& g
 std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeometry& geometry,
                                                  const Eigen::VectorXd& field, const std::vector<char>& segment_faces,
                                                  const std::vector<VertexPair>& pairs, const CutOptions& options,
-                                                 SweepWorkspace* workspace) {
+                                                 SweepWorkspace* workspace, const std::vector<int>& stroke_vertices) {
   const int N = options.isoline_count;
   const double t = N / 2.0;
   const double spacing = options.sample_spacing > 0 ? options.sample_spacing : geometry.mean_edge_length;
@@ -105,6 +127,14 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   std::vector<SuperlevelSet> sets =
       superlevel_sweep(mesh, geometry.topology, field, values, segment_faces, queries, workspace);
 
+  // Near the stroke: within the pairs' median T_f-T_b distance of a stroke point.
+  double near_radius = 0;
+  if (options.near_stroke && !stroke_vertices.empty() && !pairs.empty()) {
+    std::vector<double> d;
+    for (const VertexPair& p : pairs) d.push_back((mesh.V.row(p.foreground) - mesh.V.row(p.background)).norm());
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    near_radius = d[d.size() / 2];
+  }
   std::vector<IsolineCandidate> candidates(N);
   std::vector<double> curvature_measure(N, 0), length_measure(N, 0);
   for (int i = 1; i <= N; ++i) {
@@ -134,6 +164,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::MajorityForeground && 2 * c.foreground_in_region < required) c.valid = false;
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
+    if (near_radius > 0) c.near_stroke = length_near(c.region.boundary, mesh, stroke_vertices, near_radius);
     std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
     double sum = 0;
     for (double k : samples) sum += std::min(k, 0.0);
@@ -143,7 +174,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   }
   relative_concaveness(candidates, options.selection == IsolineSelection::ICutter ? curvature_measure : length_measure,
                        options.k_gamma);
-  for (IsolineCandidate& c : candidates) c.score = c.valid ? c.centerness * c.concaveness : 0;
+  for (IsolineCandidate& c : candidates) c.score = c.valid ? c.centerness * c.concaveness * c.near_stroke : 0;
   return candidates;
 }
 

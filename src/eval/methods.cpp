@@ -43,6 +43,8 @@ const std::map<std::string, MethodChange>& methods() {
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::WeightOnly; });
     add("sides-whole-boundary", "[choice] the cut is every loop of the region's boundary (ALGORITHM.md's)",
         [](EvalMethod& x) { x.cut.sides = CutSides::WholeBoundary; });
+    add("selection-paper", "the paper's Omega_i = Phi_i Gamma_i, without the nearness to the stroke",
+        [](EvalMethod& x) { x.cut.near_stroke = false; });
     add("isovalues-unit", "[choice] the paper's literal isovalues i / (N + 1), not spread over the field's range",
         [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
     add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default; kmin < 0 is ours)",
@@ -65,6 +67,7 @@ const std::vector<std::string>& eval_method_names() {
                                                  "cotangent",
                                                  "region-most-foreground",
                                                  "region-separates-pairs",
+                                                 "selection-paper",
                                                  "feature-min-curvature",
                                                  "feature-weight-only",
                                                  "part-foreground",

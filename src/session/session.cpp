@@ -183,8 +183,11 @@ CutResult CutSession::cut(const CutRequest& request) {
 
   // 3.3 isolines, the choice, the part
   t = std::chrono::steady_clock::now();
-  result.candidates =
-      isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut, sweep_.get());
+  std::vector<int> stroke_vertices;
+  for (const StrokeSample& s : result.samples)
+    if (s.used && s.vertex >= 0) stroke_vertices.push_back(s.vertex);
+  result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut,
+                                         sweep_.get(), stroke_vertices);
   if (request.isoline != 0) {
     if (request.isoline < 1 || request.isoline > static_cast<int>(result.candidates.size()))
       throw Error(Status::InvalidCutFile, "isoline must be between 1 and " + std::to_string(result.candidates.size()));
