@@ -307,8 +307,8 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
       ids.size(), n, without_view, successes, 100 * rate, median(ious), ms_since(start) / 1000);
 
   ASSERT_GE(n, 30);
-  // Measured (Release, 3 models a category, segmentation _0, default options): 171 of 213
-  // cases = 80.3% with IoU >= 0.9, median IoU 0.968. Before the isovalues were spread over
+  // Measured (Release, 3 models a category, segmentation _0, default options): 176 of 213
+  // cases = 82.6% with IoU >= 0.9, median IoU 0.969. Before the isovalues were spread over
   // the field's range (and with ALGORITHM.md's H < 0 concavity and feature points) it was
   // 137 = 64.3%, median 0.939: the averaged field of point pairs lies in a narrow band
   // around 0.5, between two of the paper's isovalues i / 16. The printed diagnosis splits
