@@ -14,6 +14,7 @@ namespace icutter {
 // A point of an isoline on mesh edge (v0, v1): position = (1 - t) V(v0) + t V(v1).
 struct EdgePoint {
   int v0 = -1, v1 = -1;
+  int edge = -1;  // the edge's row in EdgeTopology::edges
   double t = 0;
   Eigen::Vector3d position;
 };

@@ -220,22 +220,10 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
       for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) visit(topology.edge_faces[j]);
     }
   };
-  auto edge_id = [&](int a, int b) {
-    const int i = std::min(a, b), j = std::max(a, b);
-    int lo = 0, hi = static_cast<int>(topology.edges.rows());
-    while (lo < hi) {
-      const int mid = (lo + hi) / 2;
-      if (topology.edges(mid, 0) < i || (topology.edges(mid, 0) == i && topology.edges(mid, 1) < j))
-        lo = mid + 1;
-      else
-        hi = mid;
-    }
-    return lo < topology.edges.rows() && topology.edges(lo, 0) == i && topology.edges(lo, 1) == j ? lo : -1;
-  };
   for (int l = 0; l < lines; ++l) {
     parent[l] = l;
     for (const EdgePoint& p : region.boundary[l].points) {
-      const int e = edge_id(p.v0, p.v1);
+      const int e = p.edge;
       if (e < 0) continue;
       for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j)
         visit_neighbours(topology.edge_faces[j], [&](int g) {

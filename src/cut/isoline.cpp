@@ -57,6 +57,7 @@ struct Trace {
         EdgePoint p;
         p.v0 = std::min(a, b);
         p.v1 = std::max(a, b);
+        p.edge = e;
         p.t = (value - field[p.v0]) / (field[p.v1] - field[p.v0]);
         p.position = (1 - p.t) * mesh.V.row(p.v0).transpose() + p.t * mesh.V.row(p.v1).transpose();
         points.push_back(p);
