@@ -225,7 +225,11 @@ TEST(Candidates, NearnessToTheStrokeScalesTheScore) {
       EXPECT_EQ(c.near_stroke, 0.0) << z;
       ++far;
     }
-    EXPECT_DOUBLE_EQ(c.score, c.centerness * c.concaveness * c.near_stroke);
+    const CutOptions defaults;
+    EXPECT_GT(c.part_fraction, 0.0);
+    EXPECT_LE(c.part_fraction, 0.5);
+    EXPECT_DOUBLE_EQ(c.score, c.centerness * c.concaveness * std::pow(c.near_stroke, defaults.near_power) *
+                                  std::pow(c.part_fraction, defaults.part_power));
   }
   EXPECT_GT(near, 0);
   EXPECT_GT(far, 0);

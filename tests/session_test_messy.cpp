@@ -53,9 +53,8 @@ const std::vector<Expectation> kExpected = {
     {"cgal/non_manifold_face_graph.off", Outcome::Cut, Status::Ok,
      "10 quads/polygons in 3 components: triangulated, the stroke's component is cut"},
     {"cgal/non_manifold_vertex.off", Outcome::Cut, Status::Ok, "one non-manifold vertex, open"},
-    {"cgal/overlapping_triangles.off", Outcome::CutRefused, Status::StrokeMissesMesh,
-     "2 triangles on 4 vertices: an isoline can only clip a corner, which gives no whole triangle (NoUsableIsoline), "
-     "or the stroke's window misses them"},
+    {"cgal/overlapping_triangles.off", Outcome::Cut, Status::Ok,
+     "2 triangles on 4 vertices: the isoline that leaves one whole triangle on each side wins"},
     {"common-3d/beetle.obj", Outcome::Cut, Status::Ok, "47 non-manifold edges, 2 components"},
     {"common-3d/cow-original-tristrips.ply", Outcome::Cut, Status::Ok,
      "binary PLY with the faces as one 'tristrips' element, decoded into triangles"},

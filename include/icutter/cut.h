@@ -50,12 +50,20 @@ struct CutOptions {
   IsovalueRange isovalue_range = IsovalueRange::FieldRange;
   double range_trim = 0.01;  // area fraction; 0: the field's minimum and maximum
   CutSides sides = CutSides::BackgroundSide;
-  // Ours, not the paper's: Omega_i is also multiplied by the fraction of the isoline's length
-  // that passes within the pairs' median T_f-T_b distance of the stroke's points T_i, so that
-  // a concave loop around a limb beside the stroke loses to the loop along the stroke (PSB,
-  // first 2,000 strokes: 76.1% to 79.0%). false: the paper's Omega_i = Phi_i Gamma_i.
+  // Ours, not the paper's: Omega_i is also multiplied by near^near_power, near being the
+  // fraction of the isoline's length that passes within near_radius times the pairs' median
+  // T_f-T_b distance of a stroke point T_i, so that a concave loop around a limb beside the
+  // stroke loses to the loop along the stroke. false: the paper's Omega_i = Phi_i Gamma_i.
   bool near_stroke = true;
-  double k_gamma = 5;
+  double near_radius = 0.5;
+  double near_power = 2;
+  // Ours: Omega_i is also multiplied by p^part_power, p the smaller side's share of the
+  // segment's triangles, so that a small loop around a few pair vertices is no cut.
+  // 0: no such factor (the paper's).
+  double part_power = 0.5;
+  // The paper's k_gamma is 5: one very concave loop (often one that wanders into a crease
+  // away from the stroke) then crushes every other candidate's Gamma_i. [choice]
+  double k_gamma = 0.5;
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
   double sample_spacing = 0;  // along isolines for concaveness; 0: the mesh's mean edge length
@@ -70,9 +78,9 @@ struct IsolineCandidate {
   double concaveness = 0;     // Gamma_i
   double score = 0;           // Omega_i
   int foreground_in_region = 0;
-  int pairs_separated = 0;
-  double near_stroke = 1;  // fraction of the boundary's length near the stroke (CutOptions)  // pairs with T_f in the
-                           // region and T_b outside it
+  int pairs_separated = 0;    // pairs with T_f in the region and T_b outside it
+  double near_stroke = 1;     // fraction of the boundary's length near the stroke (CutOptions)
+  double part_fraction = 1;   // the smaller side's share of the segment's triangles
   // The chosen region of {F >= value} (region rule): boundary, length, face_count and
   // first_face; its face list only after fill_region_faces.
   LevelRegion region;

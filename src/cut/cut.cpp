@@ -127,13 +127,13 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   std::vector<SuperlevelSet> sets =
       superlevel_sweep(mesh, geometry.topology, field, values, segment_faces, queries, workspace);
 
-  // Near the stroke: within the pairs' median T_f-T_b distance of a stroke point.
+  // Near the stroke: within near_radius times the pairs' median T_f-T_b distance of a stroke point.
   double near_radius = 0;
   if (options.near_stroke && !stroke_vertices.empty() && !pairs.empty()) {
     std::vector<double> d;
     for (const VertexPair& p : pairs) d.push_back((mesh.V.row(p.foreground) - mesh.V.row(p.background)).norm());
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-    near_radius = d[d.size() / 2];
+    near_radius = options.near_radius * d[d.size() / 2];
   }
   std::vector<IsolineCandidate> candidates(N);
   std::vector<double> curvature_measure(N, 0), length_measure(N, 0);
@@ -165,6 +165,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
     if (near_radius > 0) c.near_stroke = length_near(c.region.boundary, mesh, stroke_vertices, near_radius);
+    c.part_fraction = double(std::min(c.region.face_count, segment_face_count - c.region.face_count)) / segment_face_count;
     std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
     double sum = 0;
     for (double k : samples) sum += std::min(k, 0.0);
@@ -174,7 +175,12 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   }
   relative_concaveness(candidates, options.selection == IsolineSelection::ICutter ? curvature_measure : length_measure,
                        options.k_gamma);
-  for (IsolineCandidate& c : candidates) c.score = c.valid ? c.centerness * c.concaveness * c.near_stroke : 0;
+  for (IsolineCandidate& c : candidates) {
+    if (!c.valid) continue;
+    c.score = c.centerness * c.concaveness;
+    if (near_radius > 0) c.score *= std::pow(c.near_stroke, options.near_power);
+    if (options.part_power > 0) c.score *= std::pow(c.part_fraction, options.part_power);
+  }
   return candidates;
 }
 

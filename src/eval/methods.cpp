@@ -43,8 +43,25 @@ const std::map<std::string, MethodChange>& methods() {
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::WeightOnly; });
     add("sides-whole-boundary", "[choice] the cut is every loop of the region's boundary (ALGORITHM.md's)",
         [](EvalMethod& x) { x.cut.sides = CutSides::WholeBoundary; });
-    add("selection-paper", "the paper's Omega_i = Phi_i Gamma_i, without the nearness to the stroke",
-        [](EvalMethod& x) { x.cut.near_stroke = false; });
+    add("selection-paper", "the paper's Omega_i = Phi_i Gamma_i (k_gamma 5, no nearness or part size factor)",
+        [](EvalMethod& x) {
+          x.cut.near_stroke = false;
+          x.cut.part_power = 0;
+          x.cut.k_gamma = 5;
+        });
+    add("selection-stop9", "last stop's Omega_i: Phi_i Gamma_i (k_gamma 5) x near (radius 1, power 1)",
+        [](EvalMethod& x) {
+          x.cut.part_power = 0;
+          x.cut.k_gamma = 5;
+          x.cut.near_radius = 1;
+          x.cut.near_power = 1;
+        });
+    add("k-gamma-paper", "[choice] the paper's k_gamma = 5", [](EvalMethod& x) { x.cut.k_gamma = 5; });
+    add("no-part-size", "[choice] no part size factor in Omega_i", [](EvalMethod& x) { x.cut.part_power = 0; });
+    add("near-linear", "[choice] nearness factor to the power 1, radius 1", [](EvalMethod& x) {
+      x.cut.near_power = 1;
+      x.cut.near_radius = 1;
+    });
     add("isovalues-unit", "[choice] the paper's literal isovalues i / (N + 1), not spread over the field's range",
         [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
     add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default; kmin < 0 is ours)",
@@ -68,6 +85,10 @@ const std::vector<std::string>& eval_method_names() {
                                                  "region-most-foreground",
                                                  "region-separates-pairs",
                                                  "selection-paper",
+                                                 "selection-stop9",
+                                                 "k-gamma-paper",
+                                                 "no-part-size",
+                                                 "near-linear",
                                                  "feature-min-curvature",
                                                  "feature-weight-only",
                                                  "part-foreground",
