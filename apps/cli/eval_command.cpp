@@ -26,7 +26,7 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_option("--methods", c.methods,
                 "Methods side by side, the first is the default (default: icutter naive cross-boundary uniform "
                 "cotangent). Known: " +
-                    known + "; several joined by '+' make one method (concavity-kmin+feature-none)")
+                    known + "; several joined by '+' make one method (naive+concavity-mean)")
       ->delimiter(',')
       ->check([](const std::string& name) -> std::string {
         try {
@@ -48,6 +48,10 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_option("--end-change", c.end_change,
                 "Each variant's ends are cut short or overshoot by up to this fraction of its length")
       ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  e->add_option("--view-fill", c.view_fill,
+                "The simulated user's zoom: the true boundary's extent as a fraction of the image height")
+      ->check(CLI::Range(0.05, 1.0))
       ->capture_default_str();
   e->add_flag("--no-full", c.no_full, "Skip the full-segmentation mode");
   e->add_flag("--diagnose", c.diagnose,
@@ -87,6 +91,7 @@ int run_eval_command(const EvalCommand& c) {
   options.offset_px = c.offset_px;
   options.wobble_px = c.wobble_px;
   options.end_change = c.end_change;
+  options.view_fill = c.view_fill;
   options.full_segmentation = !c.no_full;
   options.diagnose = c.diagnose;
   options.threads = c.threads;

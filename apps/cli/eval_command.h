@@ -16,6 +16,7 @@ struct EvalCommand {
   std::vector<std::string> methods;
   int variants = 3;
   double offset_px = 4, wobble_px = 4, end_change = 0.15;  // the roughening (EvalOptions)
+  double view_fill = 0.45;
   bool no_full = false;
   bool diagnose = false;
   std::string report;

@@ -78,9 +78,9 @@ struct IsolineCandidate {
   double concaveness = 0;     // Gamma_i
   double score = 0;           // Omega_i
   int foreground_in_region = 0;
-  int pairs_separated = 0;    // pairs with T_f in the region and T_b outside it
-  double near_stroke = 1;     // fraction of the boundary's length near the stroke (CutOptions)
-  double part_fraction = 1;   // the smaller side's share of the segment's triangles
+  int pairs_separated = 0;   // pairs with T_f in the region and T_b outside it
+  double near_stroke = 1;    // fraction of the boundary's length near the stroke (CutOptions)
+  double part_fraction = 1;  // the smaller side's share of the segment's triangles
   // The chosen region of {F >= value} (region rule): boundary, length, face_count and
   // first_face; its face list only after fill_region_faces.
   LevelRegion region;

@@ -21,7 +21,7 @@ namespace icutter {
 struct EvalMethod {
   std::string name;
   std::string description;
-  WeightScheme weights = WeightScheme::GeometryAware;      // precomputed: one session per scheme
+  WeightScheme weights = WeightScheme::GeometryAware;     // precomputed: one session per scheme
   ConcavityRule concavity = ConcavityRule::MinCurvature;  // precomputed too
   FieldMethod field = FieldMethod::Fast;
   CutOptions cut;
@@ -49,6 +49,8 @@ struct EvalOptions {
   double offset_px = 4;             // each variant: offset uniform in [-offset, offset]
   double wobble_px = 4;             // wobble amplitude uniform in [wobble / 4, wobble]
   double end_change = 0.15;         // ends changed by a fraction uniform in [-end, end]
+  double view_fill = 0.45;          // the simulated camera's zoom: the boundary loop's extent
+                                    // as a fraction of the image height (StrokeSimulation::fill)
   bool diagnose = false;            // for each failure of the default method, the best isoline in hindsight
   bool full_segmentation = true;    // also rebuild each human segmentation (default method)
   int threads = 0;                  // models in parallel; 0: as many as TBB likes

@@ -165,7 +165,8 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
     if (near_radius > 0) c.near_stroke = length_near(c.region.boundary, mesh, stroke_vertices, near_radius);
-    c.part_fraction = double(std::min(c.region.face_count, segment_face_count - c.region.face_count)) / segment_face_count;
+    c.part_fraction =
+        double(std::min(c.region.face_count, segment_face_count - c.region.face_count)) / segment_face_count;
     std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
     double sum = 0;
     for (double k : samples) sum += std::min(k, 0.0);

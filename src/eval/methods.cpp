@@ -93,7 +93,8 @@ const std::vector<std::string>& eval_method_names() {
                                                  "feature-weight-only",
                                                  "part-foreground",
                                                  "isovalues-unit",
-                                                 "concavity-mean"};
+                                                 "concavity-mean",
+                                                 "sides-whole-boundary"};
   return names;
 }
 

@@ -227,11 +227,14 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
      << "`icutter eval " << options.psb.string()
      << (options.limit > 0 ? " --limit " + std::to_string(options.limit) : "")
      << (options.category.empty() ? "" : " --category " + options.category) << " --seed " << options.seed
-     << " --variants " << options.variants << (options.full_segmentation ? "" : " --no-full") << methods_option
-     << "`: " << results.models.size() << " models, " << results.cases.size() << " strokes (" << options.variants
+     << " --variants " << options.variants << " --offset-px " << options.offset_px << " --wobble-px "
+     << options.wobble_px << " --end-change " << options.end_change << " --view-fill " << options.view_fill
+     << (options.full_segmentation ? "" : " --no-full") << methods_option << "`: " << results.models.size()
+     << " models, " << results.cases.size() << " strokes (" << options.variants
      << " roughened variants per part: offset up to " << options.offset_px << " px, wobble up to " << options.wobble_px
-     << " px, ends changed by up to " << 100 * options.end_change << "%), " << results.parts_without_view
-     << " parts without a view left out; " << fixed(results.seconds, 0)
+     << " px, ends changed by up to " << 100 * options.end_change << "%; the boundary fills " << 100 * options.view_fill
+     << "% of the view's height), " << results.parts_without_view << " parts without a view left out; "
+     << fixed(results.seconds, 0)
      << " s.\n\nA case is one stroke along the boundary of one human segment that is a part (one closed boundary "
         "loop, 2-45% of the area), cut as `icutter cut` would; success is part IoU >= 0.9 (by triangles). 1-RI and "
         "CD compare {part, rest} with {segment, rest}.\n\n"

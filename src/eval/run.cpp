@@ -164,7 +164,8 @@ Stroke variant_stroke(const Stroke& clean, const EvalOptions& o, int model, int 
 
 // The simulated user's full segmentation: one stroke per segment, the smallest segment
 // whose boundary with what is left is one loop first, never the largest that is left.
-std::vector<std::pair<int, CutSpec>> plan_full_segmentation(const CutSession& session, const std::vector<int>& labels) {
+std::vector<std::pair<int, CutSpec>> plan_full_segmentation(const CutSession& session, const std::vector<int>& labels,
+                                                            const StrokeSimulation& view) {
   const Mesh& mesh = session.mesh();
   const MeshGeometry& geometry = session.geometry();
   std::vector<char> remaining(mesh.face_count(), 1);
@@ -185,7 +186,7 @@ std::vector<std::pair<int, CutSpec>> plan_full_segmentation(const CutSession& se
     bool cut = false;
     for (const GroundTruthPart& part : parts) {
       if (part.label == largest || area[part.label] < 0.002 * total) continue;
-      auto stroke = simulate_stroke(mesh, geometry, session.raycaster(), part.loop);
+      auto stroke = simulate_stroke(mesh, geometry, session.raycaster(), part.loop, view);
       if (!stroke) continue;
       CutSpec spec;
       spec.camera = stroke->camera;
@@ -202,12 +203,12 @@ std::vector<std::pair<int, CutSpec>> plan_full_segmentation(const CutSession& se
 }
 
 FullSegmentation run_full_segmentation(CutSession& session, const EvalMethod& method, const std::vector<int>& labels,
-                                       const std::vector<std::vector<int>>& all_humans) {
+                                       const std::vector<std::vector<int>>& all_humans, const StrokeSimulation& view) {
   const auto start = std::chrono::steady_clock::now();
   FullSegmentation full;
   const Mesh& mesh = session.mesh();
   full.segments = 1 + *std::max_element(labels.begin(), labels.end());
-  const auto plan = plan_full_segmentation(session, labels);
+  const auto plan = plan_full_segmentation(session, labels, view);
   full.planned = static_cast<int>(plan.size());
   session.reset();
   for (const auto& [label, spec] : plan) {
@@ -241,6 +242,8 @@ FullSegmentation run_full_segmentation(CutSession& session, const EvalMethod& me
 UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vector<EvalMethod>& methods) {
   UnitResult out;
   const auto start = std::chrono::steady_clock::now();
+  StrokeSimulation view;
+  view.fill = options.view_fill;
   Mesh mesh = load_mesh(unit.model.mesh.string());
   out.info.load_ms = ms_since(start);
   out.info.id = unit.model.id;
@@ -273,7 +276,7 @@ UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vec
     const std::vector<int>& labels = humans[k];
     for (const GroundTruthPart& part : ground_truth_parts(mesh, geometry, labels)) {
       auto t = std::chrono::steady_clock::now();
-      const auto clean = simulate_stroke(mesh, geometry, main.raycaster(), part.loop);
+      const auto clean = simulate_stroke(mesh, geometry, main.raycaster(), part.loop, view);
       out.info.simulate_ms += ms_since(t);
       if (!clean) {
         ++out.without_view;
@@ -306,7 +309,7 @@ UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vec
   const auto full_start = std::chrono::steady_clock::now();
   if (options.full_segmentation)
     for (int k : unit.humans) {
-      FullSegmentation full = run_full_segmentation(sessions.get(methods[0]), methods[0], humans[k], humans);
+      FullSegmentation full = run_full_segmentation(sessions.get(methods[0]), methods[0], humans[k], humans, view);
       full.model = unit.model.id;
       full.category = unit.model.category;
       full.human = k;

@@ -125,7 +125,9 @@ std::string summary_markdown(const EvalResults& results) {
     if (s.choice_failures + s.field_failures > 0)
       out << "\nFailures of " << s.method << " diagnosed (every candidate isoline tried): " << s.choice_failures
           << " where a candidate reaches IoU 0.9 but another was chosen, " << s.field_failures << " where none does, "
-          << s.errors << " without a cut.\n";
+          << s.errors << " without a cut. The best candidate reaches IoU 0.9 on "
+          << fixed(100.0 * (s.successes + s.choice_failures) / std::max(1, s.cases), 1)
+          << "% of the strokes: no choice among these isolines can do better.\n";
   if (!methods.empty()) {
     out << "\nSuccess per category:\n\n| category |";
     for (const MethodSummary& s : methods) out << " " << s.method << " |";

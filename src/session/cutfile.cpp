@@ -174,6 +174,8 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
                         {"centerness", c.centerness},
                         {"mean_kmin", c.mean_curvature},
                         {"concaveness", c.concaveness},
+                        {"near_stroke", c.near_stroke},
+                        {"part_fraction", c.part_fraction},
                         {"score", c.score},
                         {"length", c.region.length}});
   json polylines = json::array();

@@ -25,3 +25,14 @@ if ! awk -v s="$success" -v f="$failures" 'BEGIN { exit !(s >= 0.3 && s <= 1 && 
   exit 1
 fi
 echo "ok: $last"
+# The simulated user's zoom: another view gives a valid run; a zoom of 0 is refused.
+zoomed=$("$bin" eval "$data/psb" --limit 10 -q -j2 --no-full --view-fill 0.25 | tail -n 1)
+if [[ ! $zoomed =~ $re ]]; then
+  echo "FAIL: --view-fill 0.25: last line has the wrong form: $zoomed"
+  exit 1
+fi
+if "$bin" eval "$data/psb" --limit 10 -q --view-fill 0 >/dev/null 2>&1; then
+  echo "FAIL: --view-fill 0 was accepted"
+  exit 1
+fi
+echo "ok: --view-fill"
