@@ -321,7 +321,7 @@ TEST(Concavity, TorusInnerEquator) {
     const int nu = 256, nv = 64;
     const Mesh mesh = torus(c.R, c.r, nu, nv);
     const MeshGeometry g = compute_geometry(mesh, ConcavityRule::MeanCurvature);
-    const MeshGeometry h = compute_geometry(mesh);  // MinCurvature, the default
+    const MeshGeometry h = compute_geometry(mesh, ConcavityRule::MinCurvature);
     const double inner_kmin = -1.0 / (c.R - c.r), outer_kmin = 1.0 / (c.R + c.r), tube = 1.0 / c.r;
     Range inner_min, inner_max;
     double worst = 0;
@@ -354,7 +354,37 @@ TEST(Concavity, RulesOnGivenCurvatures) {
   k.kmax = Eigen::Vector4d(1, 1, 1, 0.0);
   EXPECT_EQ(concave_vertices(k, ConcavityRule::MeanCurvature), (std::vector<char>{1, 0, 0, 1}));
   EXPECT_EQ(concave_vertices(k, ConcavityRule::MinCurvature), (std::vector<char>{1, 1, 0, 1}));
-  EXPECT_EQ(concave_vertices(k), concave_vertices(k, ConcavityRule::MinCurvature));
+  // Median |kmin| (of 2, 1, 0.5, 0.1, the upper median) is 1: concave below -2.
+  EXPECT_EQ(concave_vertices(k, ConcavityRule::StrongMinCurvature), (std::vector<char>{0, 0, 0, 0}));
+  k.kmin[0] = -2.5;
+  EXPECT_EQ(concave_vertices(k, ConcavityRule::StrongMinCurvature), (std::vector<char>{1, 0, 0, 0}));
+  EXPECT_EQ(concave_vertices(k), concave_vertices(k, ConcavityRule::StrongMinCurvature));
+  EXPECT_TRUE(concave_vertices(PrincipalCurvatures{}).empty());
+}
+
+// A gently waved sheet with a sharp valley along x = 0: the strong rule marks the valley
+// (and little else), unlike kmin < 0, which marks half of every wave; and it marks the same
+// vertices at 1000 times the size.
+TEST(Concavity, StrongRuleFindsTheCreaseOnAnyScale) {
+  Mesh mesh = grid_surface(80, 2.0, [](double x, double y) {
+    return 0.01 * std::sin(4 * x) * std::sin(4 * y) - 0.2 * std::exp(-x * x / 0.005);
+  });
+  const MeshGeometry g = compute_geometry(mesh);
+  const std::vector<char> by_sign = concave_vertices(g.curvatures, ConcavityRule::MinCurvature);
+  long strong = 0, sign = 0, valley = 0, valley_strong = 0;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    strong += g.concave[v], sign += by_sign[v];
+    if (std::abs(mesh.V(v, 0)) < 0.02 && std::abs(mesh.V(v, 1)) < 0.9) ++valley, valley_strong += g.concave[v];
+    if (g.concave[v]) EXPECT_LT(g.curvatures.kmin[v], 0.0);
+  }
+  EXPECT_GT(valley, 0);
+  EXPECT_EQ(valley_strong, valley);
+  EXPECT_LT(strong, sign / 2);
+  mesh.V *= 1000.0;
+  EXPECT_EQ(compute_geometry(mesh).concave, g.concave);
+  std::printf(
+      "[ measure ] waved sheet with a valley: %ld concave vertices by kmin < -2 median |kmin|, %ld by kmin < 0\n",
+      strong, sign);
 }
 
 // ---------------------------------------------------------------- robustness, determinism
@@ -441,21 +471,30 @@ TEST(Geometry, FelineFinishesWithFiniteValues) {
   const auto t3 = std::chrono::steady_clock::now();
   EXPECT_TRUE(all_finite(g));
   const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
-  const long concave = std::count(g.concave.begin(), g.concave.end(), 1);
+  const long strong = std::count(g.concave.begin(), g.concave.end(), 1);
+  const std::vector<char> by_sign = concave_vertices(k, ConcavityRule::MinCurvature);
+  const long concave = std::count(by_sign.begin(), by_sign.end(), 1);
   const std::vector<char> by_mean = concave_vertices(k, ConcavityRule::MeanCurvature);
   const long concave_by_mean = std::count(by_mean.begin(), by_mean.end(), 1);
   std::printf(
       "[ timing ] feline %d v, %d f, %d component(s): compute_geometry %.1f ms (vertex_normals %.1f ms, "
-      "principal_curvatures %.1f ms); %.1f%% concave (kmin < 0), %.1f%% (H < 0)\n",
+      "principal_curvatures %.1f ms); %.1f%% concave (kmin < -2 median |kmin|, the default), %.1f%% (kmin < 0), "
+      "%.1f%% (H < 0)\n",
       mesh.vertex_count(), mesh.face_count(), g.components.count, ms(t1 - t0), ms(t2 - t1), ms(t3 - t2),
-      100.0 * concave / mesh.vertex_count(), 100.0 * concave_by_mean / mesh.vertex_count());
+      100.0 * strong / mesh.vertex_count(), 100.0 * concave / mesh.vertex_count(),
+      100.0 * concave_by_mean / mesh.vertex_count());
   EXPECT_EQ(mesh.vertex_count(), 49864);
-  // Every H < 0 vertex has kmin < 0; a closed surface is mostly convex by mean curvature.
+  // Every H < 0 vertex has kmin < 0, and so has every strongly concave one; a closed surface
+  // is mostly convex by mean curvature.
   EXPECT_GT(concave_by_mean, 0);
   EXPECT_LT(concave_by_mean, mesh.vertex_count() / 2);
+  EXPECT_GT(strong, 0);
+  EXPECT_LT(strong, concave);
   EXPECT_GE(concave, concave_by_mean);
-  for (int v = 0; v < mesh.vertex_count(); ++v)
-    if (by_mean[v]) ASSERT_TRUE(g.concave[v]) << v;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    if (by_mean[v]) ASSERT_TRUE(by_sign[v]) << v;
+    if (g.concave[v]) ASSERT_TRUE(by_sign[v]) << v;
+  }
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ struct EvalMethod {
   std::string name;
   std::string description;
   WeightScheme weights = WeightScheme::GeometryAware;     // precomputed: one session per scheme
-  ConcavityRule concavity = ConcavityRule::MinCurvature;  // precomputed too
+  ConcavityRule concavity = ConcavityRule::StrongMinCurvature;  // precomputed too
   FieldMethod field = FieldMethod::Fast;
   CutOptions cut;
   SamplingOptions sampling;

@@ -33,14 +33,18 @@ struct PrincipalCurvatures {
 PrincipalCurvatures principal_curvatures(const Mesh& mesh, const RowMatrixX3d& normals);
 
 enum class ConcavityRule {
-  // Measured on the benchmark (README "Cut quality"): kmin < 0 cuts better.
+  // Measured on the benchmark (README "Cut quality").
   MeanCurvature,  // [choice] H = (kmin + kmax) / 2 < 0, ALGORITHM.md's default
-  MinCurvature,   // [choice, default] kmin < 0 (any concave direction)
+  MinCurvature,   // [choice] kmin < 0 (any concave direction)
+  // [choice, default] kmin < -2 m, m the median of |kmin| over the mesh's vertices: concave
+  // beyond the curvature noise of flat and gently bent surface, the same on any scale or
+  // resolution of the shape. Only the creases get the low weight gamma = 0.1.
+  StrongMinCurvature,
 };
 
-// Per vertex: is it concave under `rule`.
+// Per vertex: is it concave under `rule`. Empty input gives an empty result.
 std::vector<char> concave_vertices(const PrincipalCurvatures& curvatures,
-                                   ConcavityRule rule = ConcavityRule::MinCurvature);
+                                   ConcavityRule rule = ConcavityRule::StrongMinCurvature);
 
 struct Components {
   std::vector<int> of_vertex;  // #V component id, 0..count-1, in order of first vertex
@@ -76,6 +80,6 @@ struct MeshGeometry {
   double mean_edge_length = 0;  // over the unique edges
 };
 
-MeshGeometry compute_geometry(const Mesh& mesh, ConcavityRule rule = ConcavityRule::MinCurvature);
+MeshGeometry compute_geometry(const Mesh& mesh, ConcavityRule rule = ConcavityRule::StrongMinCurvature);
 
 }  // namespace icutter

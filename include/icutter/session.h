@@ -20,7 +20,7 @@ namespace icutter {
 
 struct SessionOptions {
   WeightScheme weights = WeightScheme::GeometryAware;
-  ConcavityRule concavity = ConcavityRule::MinCurvature;
+  ConcavityRule concavity = ConcavityRule::StrongMinCurvature;
   SamplingOptions sampling;
   CutOptions cut;
   // Called during precomputation with a stage name and a fraction 0..1 of the whole.

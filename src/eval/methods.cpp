@@ -64,8 +64,10 @@ const std::map<std::string, MethodChange>& methods() {
     });
     add("isovalues-unit", "[choice] the paper's literal isovalues i / (N + 1), not spread over the field's range",
         [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
-    add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default; kmin < 0 is ours)",
+    add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default)",
         [](EvalMethod& x) { x.concavity = ConcavityRule::MeanCurvature; });
+    add("concavity-kmin", "[choice] concave vertex: kmin < 0 (last stop's default)",
+        [](EvalMethod& x) { x.concavity = ConcavityRule::MinCurvature; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",
         [](EvalMethod& x) { x.part_holds_foreground = true; });
     return m;
@@ -94,6 +96,7 @@ const std::vector<std::string>& eval_method_names() {
                                                  "part-foreground",
                                                  "isovalues-unit",
                                                  "concavity-mean",
+                                                 "concavity-kmin",
                                                  "sides-whole-boundary"};
   return names;
 }

@@ -1,13 +1,22 @@
 // Concavity and the per-mesh bundle of geometry.
 #include "icutter/geometry.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace icutter {
 
 std::vector<char> concave_vertices(const PrincipalCurvatures& curvatures, ConcavityRule rule) {
   const Eigen::Index n = curvatures.kmin.size();
   std::vector<char> concave(n, 0);
+  double noise = 0;  // StrongMinCurvature: 2 x the median |kmin|
+  if (rule == ConcavityRule::StrongMinCurvature && n > 0) {
+    std::vector<double> magnitude(n);
+    for (Eigen::Index v = 0; v < n; ++v) magnitude[v] = std::abs(curvatures.kmin[v]);
+    std::nth_element(magnitude.begin(), magnitude.begin() + n / 2, magnitude.end());
+    noise = 2 * magnitude[n / 2];
+  }
   for (Eigen::Index v = 0; v < n; ++v) {
     const double kmin = curvatures.kmin[v], kmax = curvatures.kmax[v];
     switch (rule) {
@@ -16,6 +25,9 @@ std::vector<char> concave_vertices(const PrincipalCurvatures& curvatures, Concav
         break;
       case ConcavityRule::MinCurvature:
         concave[v] = kmin < 0;
+        break;
+      case ConcavityRule::StrongMinCurvature:
+        concave[v] = kmin < -noise;
         break;
     }
   }
