@@ -16,12 +16,14 @@ enum class IsolineSelection {
 
 enum class RegionRule {
   // Each picks the region of {F >= c} holding most foreground vertices T_f; they differ in
-  // which isolines may be candidates at all. Measured on 213 simulated PSB cases (README):
-  MostForeground,      // [choice] every isoline with such a region: 54.5% of cuts with IoU >= 0.9
+  // which isolines may be candidates at all. Measured on the first 2,000 strokes of
+  // `icutter eval` with the other defaults (README "Cut quality"):
+  MostForeground,      // [choice] every isoline with such a region: 86.2% of cuts with IoU >= 0.9
   MajorityForeground,  // [choice, default] only when the region holds at least half of the T_f, so
-                       // that tiny loops around a few T_f are no cut: 64.3%
+                       // that tiny loops around a few T_f are no cut: 86.4%
   SeparatesMostPairs,  // [choice] only when at least half of the pairs have T_f inside and T_b
-                       // outside: 64.3%, but fragile where the field is flat near the T_b
+                       // outside: 86.4% (one stroke more), but fragile where the field is flat
+                       // near the T_b
 };
 
 // Where the N isovalues lie. The paper takes i / (N + 1), which assumes the field spans
