@@ -38,7 +38,8 @@ enum class ConcavityRule {
   MinCurvature,   // [choice] kmin < 0 (any concave direction)
   // [choice, default] kmin < -2 m, m the median of |kmin| over the mesh's vertices: concave
   // beyond the curvature noise of flat and gently bent surface, the same on any scale or
-  // resolution of the shape. Only the creases get the low weight gamma = 0.1.
+  // resolution of the shape. Only the creases get the low weight gamma = 0.1. A mesh that
+  // is flat at more than half of its vertices (median 0) gets kmin < 0. O(#V).
   StrongMinCurvature,
 };
 
