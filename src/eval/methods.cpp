@@ -1,6 +1,8 @@
 // The methods `icutter eval` compares (eval.h).
 #include <functional>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "icutter/eval.h"
 #include "icutter/status.h"
@@ -14,11 +16,18 @@ struct MethodChange {
   std::function<void(EvalMethod&)> change;  // from the defaults
 };
 
-const std::map<std::string, MethodChange>& methods() {
-  static const std::map<std::string, MethodChange> all = [] {
-    std::map<std::string, MethodChange> m;
+// Every method by name, and the names in the order they are listed (help, docs).
+struct MethodTable {
+  std::map<std::string, MethodChange> by_name;
+  std::vector<std::string> names;
+};
+
+const MethodTable& methods() {
+  static const MethodTable all = [] {
+    MethodTable m;
     auto add = [&](const std::string& name, const std::string& description, auto&& change) {
-      m[name] = {description, change};
+      m.by_name[name] = {description, change};
+      m.names.push_back(name);
     };
     add("icutter", "iCutter, the defaults", [](EvalMethod&) {});
     add("naive", "naive field: all T_f = 1, all T_b = 0 in one solve (paper 3.2.1)",
@@ -78,27 +87,7 @@ const std::map<std::string, MethodChange>& methods() {
 }  // namespace
 
 const std::vector<std::string>& eval_method_names() {
-  static const std::vector<std::string> names = {"icutter",
-                                                 "naive",
-                                                 "cross-boundary",
-                                                 "cross-boundary-separates",
-                                                 "uniform",
-                                                 "cotangent",
-                                                 "region-most-foreground",
-                                                 "region-separates-pairs",
-                                                 "selection-paper",
-                                                 "selection-stop9",
-                                                 "k-gamma-paper",
-                                                 "no-part-size",
-                                                 "near-linear",
-                                                 "feature-min-curvature",
-                                                 "feature-weight-only",
-                                                 "part-foreground",
-                                                 "isovalues-unit",
-                                                 "concavity-mean",
-                                                 "concavity-kmin",
-                                                 "sides-whole-boundary"};
-  return names;
+  return methods().names;
 }
 
 EvalMethod eval_method(const std::string& name) {
@@ -109,8 +98,8 @@ EvalMethod eval_method(const std::string& name) {
   for (;;) {
     const std::size_t plus = name.find('+', start);
     const std::string part = name.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
-    auto it = methods().find(part);
-    if (it == methods().end()) {
+    auto it = methods().by_name.find(part);
+    if (it == methods().by_name.end()) {
       std::string known;
       for (const std::string& n : eval_method_names()) known += (known.empty() ? "" : ", ") + n;
       throw Error(Status::InvalidCutFile,
