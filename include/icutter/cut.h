@@ -69,6 +69,14 @@ struct CutOptions {
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
   double sample_spacing = 0;  // along isolines for concaveness; 0: the mesh's mean edge length
+  // Ours, not the paper's: the chosen isoline's cut then moves to the cheapest cut nearby
+  // (refine_part), anywhere within refine_band isoline spacings of field value on either
+  // side of it; the cut then runs along mesh edges. 0: the isoline itself is the cut (the
+  // paper's). [choice]
+  double refine_band = 2;
+  double refine_convex = 0;        // RefineCosts::convex_weight
+  double refine_stroke_pull = 0.8;  // RefineCosts::stroke_pull
+  double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
 };
 
 struct IsolineCandidate {
@@ -118,6 +126,35 @@ void fill_region_faces(const Mesh& mesh, const EdgeTopology& topology, const Eig
 bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen::VectorXd& field,
                            const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
                            IsolineCandidate& candidate);
+
+// What cutting across a mesh edge costs in refine_part.
+struct RefineCosts {
+  // d = eta (1 - cos of the dihedral angle), eta 1 where the edge is concave and this where
+  // it is convex (Katz and Tal 2003 take 0.1 to 0.2).
+  double convex_weight = 0;
+  // Cutting at distance r from the nearest stroke point costs a factor 1 - stroke_pull
+  // exp(-r^2 / stroke_radius^2) less: the stroke follows the wanted cut. 0: no pull.
+  std::vector<Eigen::Vector3d> stroke_points;
+  double stroke_radius = 0;
+  double stroke_pull = 0;  // in [0, 1]
+};
+
+// The part (#F mask over the segment's faces) moved to the cheapest cut nearby: a minimum
+// cut of the triangles' dual graph (Boykov-Kolmogorov max-flow, Boost.Graph) over the
+// segment faces whose mean field value lies in (lo, hi) and that are reached through such
+// faces from the part's boundary; the other faces keep their side. Cutting across an edge
+// costs its length / (1 + d / mean d) (RefineCosts, the mean over the band's edges), so the
+// cut runs along creases and stays short. Returns `part` unchanged when the band holds no
+// face on the cut or every face of one side. O(band) memory; max-flow time on the band.
+std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
+                              const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
+                              double hi, const RefineCosts& costs);
+
+// The cut between the part's faces and the rest of the segment (#F masks) along mesh
+// edges: closed loops, and open lines that end at the mesh's border or a non-manifold
+// spot. Each point is a mesh vertex (v0 == v1, edge -1, t 0).
+std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,
+                                     const std::vector<char>& segment_faces, const std::vector<char>& part);
 
 // The 1-based index of the candidate with the largest score; 0 when none is valid.
 int choose_isoline(const std::vector<IsolineCandidate>& candidates);

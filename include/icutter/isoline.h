@@ -81,8 +81,37 @@ std::vector<int> superlevel_region_faces(const Mesh& mesh, const EdgeTopology& t
 std::vector<double> sample_along(const std::vector<Polyline>& lines, const Eigen::VectorXd& vertex_values,
                                  double spacing);
 
-// Chains directed edges (from -> to vertex) into closed loops of at least three vertices;
-// chains that do not close (open boundaries, non-manifold spots) are left out.
+// A path of mesh vertices along mesh edges.
+struct EdgeChain {
+  std::vector<int> vertices;
+  bool closed = false;  // the last vertex joins the first
+};
+
+// Chains directed edges (from -> to vertex) into paths: open chains first (each from a
+// vertex that no edge leads to), then closed loops. Where several edges leave a vertex
+// (non-manifold spots) the chain takes the first and the others start chains of their own.
+std::vector<EdgeChain> chain_edges(std::multimap<int, int> next);
+
+// The closed chains of chain_edges with at least three vertices; the open ones (open
+// boundaries, non-manifold spots) are left out.
 std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next);
+
+// Per edge (#E), how many faces marked in part_faces (#F) use it, and how many other faces
+// (marked in within, when given).
+void part_edge_face_counts(const Mesh& mesh, const EdgeTopology& topology, const std::vector<char>& part_faces,
+                           const std::vector<char>* within, std::vector<int>& in_part, std::vector<int>& outside);
+
+// The directed edges (as the part's faces see them) between faces marked in part_faces
+// (#F) and the other faces, from -> to. within (#F, optional): only edges to faces marked
+// there count (the part's boundary with the rest of a region, e.g. what is left of a mesh
+// after some parts were cut off). An edge that two part faces share is no boundary.
+std::multimap<int, int> part_boundary_edges(const Mesh& mesh, const EdgeTopology& topology,
+                                            const std::vector<char>& part_faces,
+                                            const std::vector<char>* within = nullptr);
+
+// closed_loops of part_boundary_edges.
+std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,
+                                                  const std::vector<char>& part_faces,
+                                                  const std::vector<char>* within = nullptr);
 
 }  // namespace icutter

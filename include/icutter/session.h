@@ -54,6 +54,10 @@ struct CutResult {
   std::vector<char> part_region;    // #F: the triangles of the chosen region of {F >= value}
   bool part_is_region = true;       // false: the part is the segment minus the region
   std::vector<int> part_triangles;  // triangles (majority area) that go to the part
+  // true: CutOptions::refine_band moved the cut off the isoline, onto mesh edges; the part
+  // is then part_triangles whole. false: the cut is the chosen isoline.
+  bool refined = false;
+  std::vector<Polyline> cut;  // the cut's lines: the isoline's loops, or the refined mesh-edge lines
   double part_area = 0;
   double segment_area = 0;
   CutTimings timings;
@@ -106,6 +110,7 @@ class CutSession {
  private:
   struct Segment;
   const Segment& segment(int label);
+  void refine(CutResult& result, const Segment& seg) const;  // CutOptions::refine_band
 
   Mesh mesh_;
   SessionOptions options_;

@@ -8,18 +8,11 @@
 
 #include "icutter/camera.h"
 #include "icutter/geometry.h"
+#include "icutter/isoline.h"
 #include "icutter/raycast.h"
 #include "icutter/stroke.h"
 
 namespace icutter {
-
-// The closed loops of vertices along the edges between faces marked in part_faces (#F)
-// and the other faces. Open chains (at holes, non-manifold spots) are left out.
-// within (#F, optional): only edges to faces marked there count (the part's boundary with
-// the rest of a region, e.g. what is left of a mesh after some parts were cut off).
-std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,
-                                                  const std::vector<char>& part_faces,
-                                                  const std::vector<char>* within = nullptr);
 
 // A ground-truth segment usable as a part: its boundary with the rest is one closed loop
 // that holds every boundary edge, and its area is within the asked fraction of the mesh's.

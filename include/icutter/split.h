@@ -24,6 +24,11 @@ class SplitMesh {
   void split(const Eigen::VectorXd& field, double value, int segment_label, const std::vector<char>& segment_faces,
              const std::vector<char>& region_faces, int above_label, int below_label);
 
+  // Moves the pieces of `segment_label` whose input triangle is marked in `part_faces` (#F)
+  // to `part_label` whole, splitting none: a cut along mesh edges (a refined cut). The
+  // vertices the two labels then share are on the cut (part's cap closes their loops).
+  void assign(int segment_label, const std::vector<char>& part_faces, int part_label);
+
   // The pieces of one label as an indexed mesh (#V by 3, #F by 3), vertices shared
   // along cuts are duplicated per part. cap: close every boundary loop made by a cut
   // with a fan around its centroid (holes that the input had are left open).

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <map>
 #include <numeric>
 
 namespace icutter {
@@ -339,22 +340,75 @@ std::vector<double> sample_along(const std::vector<Polyline>& lines, const Eigen
   return samples;
 }
 
-std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next) {
-  std::vector<std::vector<int>> loops;
-  while (!next.empty()) {
-    std::vector<int> loop{next.begin()->first};
-    int at = next.begin()->second;
-    next.erase(next.begin());
-    while (at != loop.front()) {
+std::vector<EdgeChain> chain_edges(std::multimap<int, int> next) {
+  std::vector<EdgeChain> chains;
+  auto follow = [&](std::multimap<int, int>::iterator first) {
+    EdgeChain chain;
+    chain.vertices.push_back(first->first);
+    int at = first->second;
+    next.erase(first);
+    for (;;) {
+      if (at == chain.vertices.front()) {
+        chain.closed = true;
+        break;
+      }
+      chain.vertices.push_back(at);
       auto it = next.find(at);
       if (it == next.end()) break;
-      loop.push_back(at);
       at = it->second;
       next.erase(it);
     }
-    if (at == loop.front() && loop.size() >= 3) loops.push_back(std::move(loop));
-  }
+    chains.push_back(std::move(chain));
+  };
+  // Open chains start where no edge arrives.
+  std::map<int, int> arriving;
+  for (const auto& [from, to] : next) ++arriving[to];
+  std::vector<int> starts;
+  for (const auto& [from, to] : next)
+    if (!arriving.count(from)) starts.push_back(from);
+  for (int start : starts)
+    if (auto it = next.find(start); it != next.end()) follow(it);
+  while (!next.empty()) follow(next.begin());
+  return chains;
+}
+
+std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next) {
+  std::vector<std::vector<int>> loops;
+  for (EdgeChain& chain : chain_edges(std::move(next)))
+    if (chain.closed && chain.vertices.size() >= 3) loops.push_back(std::move(chain.vertices));
   return loops;
+}
+
+void part_edge_face_counts(const Mesh& mesh, const EdgeTopology& topology, const std::vector<char>& part_faces,
+                           const std::vector<char>* within, std::vector<int>& in_part, std::vector<int>& outside) {
+  const int ne = static_cast<int>(topology.edges.rows());
+  in_part.assign(ne, 0);
+  outside.assign(ne, 0);
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (!part_faces[f] && within && !(*within)[f]) continue;
+    for (int k = 0; k < 3; ++k) (part_faces[f] ? in_part : outside)[topology.face_edges(f, k)]++;
+  }
+}
+
+std::multimap<int, int> part_boundary_edges(const Mesh& mesh, const EdgeTopology& topology,
+                                            const std::vector<char>& part_faces, const std::vector<char>* within) {
+  std::vector<int> in_part, outside;
+  part_edge_face_counts(mesh, topology, part_faces, within, in_part, outside);
+  std::multimap<int, int> next;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (!part_faces[f]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      if (in_part[e] == 1 && outside[e] >= 1) next.emplace(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
+    }
+  }
+  return next;
+}
+
+std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,
+                                                  const std::vector<char>& part_faces,
+                                                  const std::vector<char>* within) {
+  return closed_loops(part_boundary_edges(mesh, topology, part_faces, within));
 }
 
 }  // namespace icutter

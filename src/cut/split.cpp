@@ -84,6 +84,19 @@ void SplitMesh::split(const Eigen::VectorXd& field, double value, int segment_la
   }
 }
 
+void SplitMesh::assign(int segment_label, const std::vector<char>& part_faces, int part_label) {
+  // 1: used by a piece left in the segment, 2: by a moved one.
+  std::vector<char> use(vertices_.size(), 0);
+  for (Piece& piece : pieces_) {
+    if (piece.label != segment_label) continue;
+    const bool moved = part_faces[piece.triangle];
+    if (moved) piece.label = part_label;
+    for (int v : piece.v) use[v] |= moved ? 2 : 1;
+  }
+  for (std::size_t v = 0; v < vertices_.size(); ++v)
+    if (use[v] == 3) vertices_[v].on_cut = true;
+}
+
 namespace {
 double piece_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   return 0.5 * (b - a).cross(c - a).norm();

@@ -52,14 +52,16 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::WeightOnly; });
     add("sides-whole-boundary", "[choice] the cut is every loop of the region's boundary (ALGORITHM.md's)",
         [](EvalMethod& x) { x.cut.sides = CutSides::WholeBoundary; });
-    add("selection-paper", "the paper's Omega_i = Phi_i Gamma_i (k_gamma 5, no nearness or part size factor)",
+    add("selection-paper", "the paper's Omega_i = Phi_i Gamma_i (k_gamma 5, no nearness or part size factor), the isoline is the cut",
         [](EvalMethod& x) {
+          x.cut.refine_band = 0;
           x.cut.near_stroke = false;
           x.cut.part_power = 0;
           x.cut.k_gamma = 5;
         });
-    add("selection-stop9", "last stop's Omega_i: Phi_i Gamma_i (k_gamma 5) x near (radius 1, power 1)",
+    add("selection-stop9", "stop 9's Omega_i: Phi_i Gamma_i (k_gamma 5) x near (radius 1, power 1), the isoline is the cut",
         [](EvalMethod& x) {
+          x.cut.refine_band = 0;
           x.cut.part_power = 0;
           x.cut.k_gamma = 5;
           x.cut.near_radius = 1;
@@ -77,6 +79,16 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.concavity = ConcavityRule::MeanCurvature; });
     add("concavity-kmin", "[choice] concave vertex: kmin < 0 (last stop's default)",
         [](EvalMethod& x) { x.concavity = ConcavityRule::MinCurvature; });
+    add("isoline-cut", "[choice] the chosen isoline is the cut, not moved to the creases near it (the paper's)",
+        [](EvalMethod& x) { x.cut.refine_band = 0; });
+    add("refine-band-1", "[choice] the cut moves within one isoline spacing, not two",
+        [](EvalMethod& x) { x.cut.refine_band = 1; });
+    add("refine-band-3", "[choice] the cut moves within three isoline spacings, not two",
+        [](EvalMethod& x) { x.cut.refine_band = 3; });
+    add("refine-no-stroke-pull", "[choice] the moved cut is not drawn to the stroke",
+        [](EvalMethod& x) { x.cut.refine_stroke_pull = 0; });
+    add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
+        [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",
         [](EvalMethod& x) { x.part_holds_foreground = true; });
     return m;

@@ -179,7 +179,7 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
                         {"score", c.score},
                         {"length", c.region.length}});
   json polylines = json::array();
-  for (const Polyline& line : result.candidates.at(result.chosen - 1).region.boundary) {
+  for (const Polyline& line : result.cut) {
     json points = json::array();
     for (const EdgePoint& p : line.points) points.push_back(point_json(p.position));
     polylines.push_back({{"closed", line.closed}, {"points", points}});
@@ -202,6 +202,7 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
           {"chosen", result.chosen},
           {"chosen_value", result.candidates.at(result.chosen - 1).value},
           {"cut", polylines},
+          {"refined", result.refined},
           {"timings_ms",
            {{"factor", result.timings.factor},
             {"sampling", result.timings.sampling},

@@ -226,6 +226,8 @@ CutResult CutSession::cut(const CutRequest& request) {
     const bool in_region_side = result.part_region[f] && above(f) > 0.5;
     if (in_region_side == result.part_is_region) result.part_triangles.push_back(f);
   }
+  result.cut = chosen.region.boundary;
+  if (options_.cut.refine_band > 0 && result.candidates.size() > 1) refine(result, seg);
   // Labels are per triangle: a part that gets none of them (or all of the segment's) would
   // be a cut that changes nothing, so it is refused (coarse meshes: two triangles, a cube).
   const int segment_triangles = seg.triangle_count;  // counted once, when the segment was made
@@ -238,13 +240,47 @@ CutResult CutSession::cut(const CutRequest& request) {
   return result;
 }
 
+void CutSession::refine(CutResult& result, const Segment& seg) const {
+  const CutOptions& options = options_.cut;
+  const IsolineCandidate& chosen = result.candidates[result.chosen - 1];
+  const double reach = options.refine_band * (result.candidates[1].value - result.candidates[0].value);
+  const int nf = mesh_.face_count();
+  std::vector<char> part(nf, 0);
+  for (int f : result.part_triangles) part[f] = 1;
+  RefineCosts costs;
+  costs.convex_weight = options.refine_convex;
+  costs.stroke_pull = options.refine_stroke_pull;
+  for (const StrokeSample& s : result.samples)
+    if (s.used && s.vertex >= 0) costs.stroke_points.push_back(mesh_.V.row(s.vertex).transpose());
+  std::vector<double> d;
+  for (const VertexPair& p : result.pairs) d.push_back((mesh_.V.row(p.foreground) - mesh_.V.row(p.background)).norm());
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  costs.stroke_radius = options.refine_stroke_radius * d[d.size() / 2];
+  std::vector<char> refined =
+      refine_part(mesh_, geometry_, result.field, seg.faces, part, chosen.value - reach, chosen.value + reach, costs);
+  if (refined == part) return;
+  result.refined = true;
+  result.part_triangles.clear();
+  result.part_area = 0;
+  for (int f = 0; f < nf; ++f)
+    if (refined[f]) result.part_triangles.push_back(f), result.part_area += geometry_.face_area[f];
+  result.cut = part_cut_lines(mesh_, geometry_.topology, seg.faces, refined);
+}
+
 int CutSession::apply(const CutResult& result) {
   const int label = label_count_++;
   const IsolineCandidate& chosen = result.candidates.at(result.chosen - 1);
   const Segment& seg = segment(result.segment);
   const int above_label = result.part_is_region ? label : result.segment;
   const int below_label = result.part_is_region ? result.segment : label;
-  split_.split(result.field, chosen.value, result.segment, seg.faces, result.part_region, above_label, below_label);
+  if (result.refined) {
+    std::vector<char> part(mesh_.face_count(), 0);
+    for (int f : result.part_triangles) part[f] = 1;
+    split_.assign(result.segment, part, label);
+  } else {
+    split_.split(result.field, chosen.value, result.segment, seg.faces, result.part_region, above_label,
+                 below_label);
+  }
   for (int f : result.part_triangles) triangle_labels_[f] = label;
   segments_.erase(result.segment);
   segments_.erase(label);

@@ -11,39 +11,6 @@
 
 namespace icutter {
 
-namespace {
-
-// Per edge, how many faces of the part and how many faces outside it (within the region) use it.
-void count_edge_faces(const Mesh& mesh, const EdgeTopology& topology, const std::vector<char>& part_faces,
-                      const std::vector<char>* within, std::vector<int>& in_part, std::vector<int>& outside) {
-  const int ne = static_cast<int>(topology.edges.rows());
-  in_part.assign(ne, 0);
-  outside.assign(ne, 0);
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    if (!part_faces[f] && within && !(*within)[f]) continue;
-    for (int k = 0; k < 3; ++k) (part_faces[f] ? in_part : outside)[topology.face_edges(f, k)]++;
-  }
-}
-
-}  // namespace
-
-std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,
-                                                  const std::vector<char>& part_faces,
-                                                  const std::vector<char>* within) {
-  // Directed boundary edges as the part's faces see them.
-  std::vector<int> in_part, outside;
-  count_edge_faces(mesh, topology, part_faces, within, in_part, outside);
-  std::multimap<int, int> next;
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    if (!part_faces[f]) continue;
-    for (int k = 0; k < 3; ++k) {
-      const int e = topology.face_edges(f, k);
-      if (in_part[e] == 1 && outside[e] >= 1) next.emplace(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
-    }
-  }
-  return closed_loops(std::move(next));
-}
-
 std::vector<GroundTruthPart> ground_truth_parts(const Mesh& mesh, const MeshGeometry& geometry,
                                                 const std::vector<int>& triangle_labels, double min_area_fraction,
                                                 double max_area_fraction, const std::vector<char>* within) {
@@ -66,7 +33,7 @@ std::vector<GroundTruthPart> ground_truth_parts(const Mesh& mesh, const MeshGeom
     auto loops = part_boundary_loops(mesh, geometry.topology, mask, within);
     if (loops.size() != 1) continue;
     // Every edge between the part and the rest must be on that loop (no open chains left out).
-    count_edge_faces(mesh, geometry.topology, mask, within, in_part, outside);
+    part_edge_face_counts(mesh, geometry.topology, mask, within, in_part, outside);
     int boundary_edges = 0;
     for (std::size_t e = 0; e < in_part.size(); ++e) boundary_edges += in_part[e] > 0 && outside[e] > 0;
     if (boundary_edges != static_cast<int>(loops[0].size())) continue;

@@ -1,0 +1,188 @@
+// The chosen cut snapped to the mesh's creases near it: a minimum cut of the triangles'
+// dual graph in a band of the field around the chosen isoline (cut.h, refine_part).
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+// Boost's max-flow trips GCC 12's -Wmaybe-uninitialized inside its own iterators.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#pragma GCC diagnostic pop
+#include <vector>
+
+#include "icutter/cut.h"
+
+namespace icutter {
+
+namespace {
+
+using Traits = boost::adjacency_list_traits<boost::vecS, boost::vecS, boost::directedS>;
+struct NodeData {
+  boost::default_color_type color{};
+  long distance = 0;
+  Traits::edge_descriptor predecessor;
+};
+struct ArcData {
+  double capacity = 0, residual = 0;
+  Traits::edge_descriptor reverse;
+};
+using FlowGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, NodeData, ArcData>;
+
+// a -> b with `forward` and b -> a with `backward`, each the other's reverse.
+void add_arc_pair(FlowGraph& g, int a, int b, double forward, double backward) {
+  const auto ab = boost::add_edge(a, b, g).first, ba = boost::add_edge(b, a, g).first;
+  g[ab].capacity = forward, g[ba].capacity = backward;
+  g[ab].reverse = ba, g[ba].reverse = ab;
+}
+
+// exp(-d^2 / radius^2), d the distance to the nearest stroke point, from a hash grid of
+// cells 3 radius wide (farther points add less than exp(-9)).
+class StrokeGrid {
+ public:
+  StrokeGrid(const std::vector<Eigen::Vector3d>& points, double radius) : radius_(radius) {
+    if (!(radius > 0)) return;
+    for (const Eigen::Vector3d& p : points)
+      if (p.allFinite()) cells_[key(cell(p))].push_back(p);
+  }
+  double nearness(const Eigen::Vector3d& x) const {
+    if (cells_.empty()) return 0;
+    const Eigen::Vector3i c = cell(x);
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j)
+        for (int k = -1; k <= 1; ++k)
+          if (auto it = cells_.find(key(c + Eigen::Vector3i(i, j, k))); it != cells_.end())
+            for (const Eigen::Vector3d& p : it->second) best = std::min(best, (p - x).squaredNorm());
+    return std::exp(-best / (radius_ * radius_));
+  }
+
+ private:
+  Eigen::Vector3i cell(const Eigen::Vector3d& p) const {
+    return (p / (3 * radius_)).array().floor().cast<int>();
+  }
+  static std::uint64_t key(const Eigen::Vector3i& c) {
+    return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) | (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) |
+           (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
+  }
+  double radius_;
+  std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
+};
+
+Eigen::Vector3d face_normal(const Mesh& mesh, int f) {
+  const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double length = n.norm();
+  return length > 0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
+}
+
+}  // namespace
+
+std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
+                              const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
+                              double hi, const RefineCosts& costs) {
+  const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
+  const StrokeGrid stroke(costs.stroke_points, costs.stroke_radius);
+  const EdgeTopology& topology = geometry.topology;
+  const int nf = mesh.face_count();
+  auto value = [&](int f) { return (field[mesh.F(f, 0)] + field[mesh.F(f, 1)] + field[mesh.F(f, 2)]) / 3; };
+  auto in_band = [&](int f) { return segment_faces[f] && value(f) > lo && value(f) < hi; };
+  // The other segment faces across each edge of f.
+  auto for_each_neighbour = [&](int f, auto&& visit) {
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j)
+        if (const int g = topology.edge_faces[j]; g != f && segment_faces[g]) visit(g, e);
+    }
+  };
+  // Free faces: band faces reached through band faces from a band face on the cut.
+  std::vector<int> node(nf, -1), free_faces;
+  for (int f = 0; f < nf; ++f) {
+    if (!in_band(f) || node[f] >= 0) continue;
+    bool on_cut = false;
+    for_each_neighbour(f, [&](int g, int) { on_cut |= part[g] != part[f]; });
+    if (!on_cut) continue;
+    node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f);
+    for (std::size_t q = free_faces.size() - 1; q < free_faces.size(); ++q)
+      for_each_neighbour(free_faces[q], [&](int g, int) {
+        if (node[g] < 0 && in_band(g)) node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g);
+      });
+  }
+  if (free_faces.empty()) return part;
+
+  // Katz and Tal's (2003) cost of cutting across an edge: its length / (1 + d / mean d), with
+  // d = eta (1 - cos dihedral angle), eta 1 on concave edges and convex_weight on convex ones.
+  struct Link {
+    int f, g;  // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
+    double length, d, near;
+  };
+  std::vector<Link> links;
+  double d_sum = 0;
+  for (int f : free_faces) {
+    const Eigen::Vector3d nf_ = face_normal(mesh, f);
+    const Eigen::Vector3d cf = (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))) / 3;
+    for_each_neighbour(f, [&](int g, int e) {
+      if (node[g] >= 0 && g < f) return;  // each free pair once
+      const Eigen::Vector3d ng = face_normal(mesh, g);
+      const Eigen::Vector3d cg =
+          (mesh.V.row(mesh.F(g, 0)) + mesh.V.row(mesh.F(g, 1)) + mesh.V.row(mesh.F(g, 2))) / 3;
+      const bool concave = (cg - cf).dot(nf_) > 0;
+      const double d = (concave ? 1.0 : convex_weight) * (1 - std::clamp(nf_.dot(ng), -1.0, 1.0));
+      const double length = (mesh.V.row(topology.edges(e, 0)) - mesh.V.row(topology.edges(e, 1))).norm();
+      const double near =
+          stroke_pull > 0
+              ? stroke.nearness((mesh.V.row(topology.edges(e, 0)) + mesh.V.row(topology.edges(e, 1))).transpose() / 2)
+              : 0;
+      links.push_back({f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length, d, near});
+      d_sum += d;
+    });
+  }
+  const double d_mean = links.empty() ? 0 : d_sum / links.size();
+
+  bool part_terminal = false, rest_terminal = false;
+  for (const Link& l : links) part_terminal |= l.g == -1, rest_terminal |= l.g == -2;
+  if (!part_terminal || !rest_terminal) return part;  // the band holds a whole side: nothing to keep
+
+  const int n = static_cast<int>(free_faces.size());
+  const int source = n, sink = n + 1;  // source: the part's side
+  FlowGraph g(n + 2);
+  for (const Link& l : links) {
+    const double capacity = (1 - stroke_pull * l.near) * l.length / (1 + (d_mean > 0 ? l.d / d_mean : 0));
+    if (l.g >= 0)
+      add_arc_pair(g, node[l.f], node[l.g], capacity, capacity);
+    else if (l.g == -1)
+      add_arc_pair(g, source, node[l.f], capacity, 0);
+    else
+      add_arc_pair(g, node[l.f], sink, capacity, 0);
+  }
+  boost::boykov_kolmogorov_max_flow(g, boost::get(&ArcData::capacity, g), boost::get(&ArcData::residual, g),
+                                    boost::get(&ArcData::reverse, g), boost::get(&NodeData::predecessor, g),
+                                    boost::get(&NodeData::color, g), boost::get(&NodeData::distance, g),
+                                    boost::get(boost::vertex_index, g), source, sink);
+  std::vector<char> refined = part;
+  for (int i = 0; i < n; ++i)
+    refined[free_faces[i]] = g[i].color == boost::black_color;  // in the source's tree
+  return refined;
+}
+
+std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,
+                                     const std::vector<char>& segment_faces, const std::vector<char>& part) {
+  std::vector<Polyline> lines;
+  for (const EdgeChain& chain : chain_edges(part_boundary_edges(mesh, topology, part, &segment_faces))) {
+    Polyline line;
+    line.closed = chain.closed;
+    for (int v : chain.vertices) {
+      EdgePoint point;
+      point.v0 = point.v1 = v;
+      point.position = mesh.V.row(v).transpose();
+      line.points.push_back(point);
+    }
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+}  // namespace icutter
