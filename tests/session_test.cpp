@@ -125,6 +125,29 @@ TEST_F(DemoTest, CutFileRoundTripsAndGivesTheSameLabels) {
   EXPECT_EQ(a.input_face_labels(), b.input_face_labels());
 }
 
+TEST_F(DemoTest, TheRefinedCutIsWhatApplyLabelsAndSplits) {
+  for (const double band : {2.0, 0.0}) {  // refined (the default), the paper's isoline
+    SessionOptions options;
+    options.cut.refine_band = band;
+    CutSession session(demo_->mesh, options);
+    int refined = 0;
+    for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
+      const CutResult result = session.cut(to_request(demo_->cuts.cuts[c]));
+      refined += result.refined;
+      ASSERT_FALSE(result.cut.empty());
+      const int label = session.apply(result);
+      std::vector<int> labelled;
+      for (int f = 0; f < demo_->mesh.face_count(); ++f)
+        if (session.triangle_labels()[f] == label) labelled.push_back(f);
+      EXPECT_EQ(labelled, result.part_triangles) << "cut " << c << ", band " << band;
+      // A refined part is whole triangles: the split mesh's area of the label is theirs.
+      if (result.refined) EXPECT_NEAR(session.split_mesh().label_areas()[label], result.part_area, 1e-9);
+    }
+    if (band > 0) EXPECT_GT(refined, 0);
+    if (band == 0) EXPECT_EQ(refined, 0);
+  }
+}
+
 TEST_F(DemoTest, PartsAreClosedWhenCapped) {
   CutSession session(demo_->mesh);
   session.apply(session.cut(to_request(demo_->cuts.cuts[2])));

@@ -61,12 +61,10 @@ class StrokeGrid {
   }
 
  private:
-  Eigen::Vector3i cell(const Eigen::Vector3d& p) const {
-    return (p / (3 * radius_)).array().floor().cast<int>();
-  }
+  Eigen::Vector3i cell(const Eigen::Vector3d& p) const { return (p / (3 * radius_)).array().floor().cast<int>(); }
   static std::uint64_t key(const Eigen::Vector3i& c) {
-    return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) | (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) |
-           (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
+    return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) |
+           (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) | (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
   }
   double radius_;
   std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
@@ -127,8 +125,7 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
     for_each_neighbour(f, [&](int g, int e) {
       if (node[g] >= 0 && g < f) return;  // each free pair once
       const Eigen::Vector3d ng = face_normal(mesh, g);
-      const Eigen::Vector3d cg =
-          (mesh.V.row(mesh.F(g, 0)) + mesh.V.row(mesh.F(g, 1)) + mesh.V.row(mesh.F(g, 2))) / 3;
+      const Eigen::Vector3d cg = (mesh.V.row(mesh.F(g, 0)) + mesh.V.row(mesh.F(g, 1)) + mesh.V.row(mesh.F(g, 2))) / 3;
       const bool concave = (cg - cf).dot(nf_) > 0;
       const double d = (concave ? 1.0 : convex_weight) * (1 - std::clamp(nf_.dot(ng), -1.0, 1.0));
       const double length = (mesh.V.row(topology.edges(e, 0)) - mesh.V.row(topology.edges(e, 1))).norm();
@@ -163,8 +160,7 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
                                     boost::get(&NodeData::color, g), boost::get(&NodeData::distance, g),
                                     boost::get(boost::vertex_index, g), source, sink);
   std::vector<char> refined = part;
-  for (int i = 0; i < n; ++i)
-    refined[free_faces[i]] = g[i].color == boost::black_color;  // in the source's tree
+  for (int i = 0; i < n; ++i) refined[free_faces[i]] = g[i].color == boost::black_color;  // in the source's tree
   return refined;
 }
 

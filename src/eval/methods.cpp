@@ -52,14 +52,16 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.sampling.feature_rule = FeaturePointRule::WeightOnly; });
     add("sides-whole-boundary", "[choice] the cut is every loop of the region's boundary (ALGORITHM.md's)",
         [](EvalMethod& x) { x.cut.sides = CutSides::WholeBoundary; });
-    add("selection-paper", "the paper's Omega_i = Phi_i Gamma_i (k_gamma 5, no nearness or part size factor), the isoline is the cut",
+    add("selection-paper",
+        "the paper's Omega_i = Phi_i Gamma_i (k_gamma 5, no nearness or part size factor), the isoline is the cut",
         [](EvalMethod& x) {
           x.cut.refine_band = 0;
           x.cut.near_stroke = false;
           x.cut.part_power = 0;
           x.cut.k_gamma = 5;
         });
-    add("selection-stop9", "stop 9's Omega_i: Phi_i Gamma_i (k_gamma 5) x near (radius 1, power 1), the isoline is the cut",
+    add("selection-stop9",
+        "stop 9's Omega_i: Phi_i Gamma_i (k_gamma 5) x near (radius 1, power 1), the isoline is the cut",
         [](EvalMethod& x) {
           x.cut.refine_band = 0;
           x.cut.part_power = 0;

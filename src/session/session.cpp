@@ -278,8 +278,7 @@ int CutSession::apply(const CutResult& result) {
     for (int f : result.part_triangles) part[f] = 1;
     split_.assign(result.segment, part, label);
   } else {
-    split_.split(result.field, chosen.value, result.segment, seg.faces, result.part_region, above_label,
-                 below_label);
+    split_.split(result.field, chosen.value, result.segment, seg.faces, result.part_region, above_label, below_label);
   }
   for (int f : result.part_triangles) triangle_labels_[f] = label;
   segments_.erase(result.segment);

@@ -1,0 +1,163 @@
+// The refined cut (refine_part), its lines along mesh edges, and the split along them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "icutter/cut.h"
+#include "icutter/isoline.h"
+#include "icutter/shapes.h"
+#include "icutter/split.h"
+
+namespace icutter {
+namespace {
+
+// A 2 x 2 sheet of 21 x 21 vertices (x and y every 0.1) with a field rising along x, F =
+// (x + 1) / 2, and a first cut at x = 0.1: the part is the faces right of it.
+struct Sheet {
+  Mesh mesh;
+  MeshGeometry geometry;
+  Eigen::VectorXd field;
+  std::vector<char> all, part;
+  explicit Sheet(const std::function<double(double, double)>& height) : mesh(grid_surface(21, 2.0, height)) {
+    geometry = compute_geometry(mesh);
+    field = (mesh.V.col(0).array() + 1) / 2;
+    all.assign(mesh.face_count(), 1);
+    part = right_of(0.1);
+  }
+  double centroid_x(int f) const {
+    return (mesh.V(mesh.F(f, 0), 0) + mesh.V(mesh.F(f, 1), 0) + mesh.V(mesh.F(f, 2), 0)) / 3;
+  }
+  std::vector<char> right_of(double x) const {
+    std::vector<char> mask(mesh.face_count(), 0);
+    for (int f = 0; f < mesh.face_count(); ++f) mask[f] = centroid_x(f) > x;
+    return mask;
+  }
+};
+
+TEST(Refine, TheCutMovesOntoAValleyInTheBand) {
+  Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });  // a crease at x = 0.3
+  // The band: x in (-0.2, 0.6) holds the first cut and the crease.
+  const std::vector<char> refined = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, RefineCosts{});
+  EXPECT_EQ(refined, s.right_of(0.3));
+  // A band that does not reach the crease (x in (0, 0.24)): the cut may move, but only
+  // within the band.
+  const std::vector<char> narrow = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.5, 0.62, RefineCosts{});
+  for (int f = 0; f < s.mesh.face_count(); ++f) {
+    if (s.centroid_x(f) < 0.0) EXPECT_FALSE(narrow[f]);
+    if (s.centroid_x(f) > 0.24) EXPECT_TRUE(narrow[f]);
+  }
+}
+
+TEST(Refine, AConvexRidgeDoesNotDrawTheCut) {
+  // A ridge at x = 0.3 where the valley was: with convex edges free of cost the ridge is no
+  // cheaper than the flat, and the stroke at x = -0.1 decides.
+  Sheet s([](double x, double) { return -0.5 * std::abs(x - 0.3); });
+  RefineCosts costs;
+  for (int j = 0; j <= 20; ++j) costs.stroke_points.push_back({-0.1, -1 + 0.1 * j, -0.2});
+  costs.stroke_radius = 0.1;
+  costs.stroke_pull = 0.8;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(-0.1));
+  // With Katz and Tal's convex weight the ridge is a crease too, and it wins over a weak pull.
+  costs.convex_weight = 1;
+  costs.stroke_pull = 0.1;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.3));
+}
+
+TEST(Refine, TheStrokePullsTheCutOnAFlatSheet) {
+  Sheet s(nullptr);
+  RefineCosts costs;
+  for (int j = 0; j <= 20; ++j) costs.stroke_points.push_back({0.4, -1 + 0.1 * j, 0});
+  costs.stroke_radius = 0.1;
+  costs.stroke_pull = 0.8;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.4));
+  // Non-finite stroke points are ignored, not a crash.
+  costs.stroke_points.assign(3, Eigen::Vector3d::Constant(std::nan("")));
+  EXPECT_NO_THROW(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs));
+}
+
+TEST(Refine, NothingMovesWithoutBothSidesOutsideTheBand) {
+  Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
+  // The band holds every part face: no fixed face of the part is left to keep.
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 2.0, RefineCosts{}), s.part);
+  // The band misses the cut.
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.8, 0.9, RefineCosts{}), s.part);
+  // An empty band.
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.6, 0.5, RefineCosts{}), s.part);
+  // Faces outside the segment never move: a segment of the left half only.
+  std::vector<char> left(s.mesh.face_count(), 0);
+  for (int f = 0; f < s.mesh.face_count(); ++f) left[f] = s.centroid_x(f) < 0.5;
+  std::vector<char> part = s.part;
+  for (int f = 0; f < s.mesh.face_count(); ++f) part[f] = part[f] && left[f];
+  const std::vector<char> refined = refine_part(s.mesh, s.geometry, s.field, left, part, 0.4, 0.8, RefineCosts{});
+  for (int f = 0; f < s.mesh.face_count(); ++f)
+    if (!left[f]) EXPECT_EQ(refined[f], part[f]);
+}
+
+TEST(CutLines, AnOpenLineAcrossASheetAndALoopAroundACap) {
+  Sheet s(nullptr);
+  const std::vector<char> part = s.right_of(0.3);
+  const std::vector<Polyline> lines = part_cut_lines(s.mesh, s.geometry.topology, s.all, part);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_FALSE(lines[0].closed);
+  EXPECT_EQ(lines[0].points.size(), 21u);
+  for (const EdgePoint& p : lines[0].points) {
+    EXPECT_NEAR(p.position.x(), 0.3, 1e-12);
+    EXPECT_EQ(p.v0, p.v1);
+    EXPECT_EQ(p.edge, -1);
+  }
+  EXPECT_NEAR(lines[0].length(), 2.0, 1e-9);
+
+  const Mesh sphere = icosphere(1.0, 3);
+  const EdgeTopology topology = edge_topology(sphere);
+  std::vector<char> cap(sphere.face_count(), 0), all(sphere.face_count(), 1);
+  for (int f = 0; f < sphere.face_count(); ++f)
+    cap[f] = sphere.V(sphere.F(f, 0), 2) + sphere.V(sphere.F(f, 1), 2) + sphere.V(sphere.F(f, 2), 2) > 1.5;
+  const std::vector<Polyline> loops = part_cut_lines(sphere, topology, all, cap);
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_TRUE(loops[0].closed);
+  // Nothing to cut: no line.
+  EXPECT_TRUE(part_cut_lines(sphere, topology, all, all).empty());
+}
+
+TEST(CutLines, ChainsOpenFirstThenLoops) {
+  const std::multimap<int, int> next = {{1, 2}, {2, 3}, {3, 1}, {5, 6}, {6, 7}};
+  const std::vector<EdgeChain> chains = chain_edges(next);
+  ASSERT_EQ(chains.size(), 2u);
+  EXPECT_FALSE(chains[0].closed);
+  EXPECT_EQ(chains[0].vertices, (std::vector<int>{5, 6, 7}));
+  EXPECT_TRUE(chains[1].closed);
+  EXPECT_EQ(chains[1].vertices, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(closed_loops(next), (std::vector<std::vector<int>>{{1, 2, 3}}));
+}
+
+TEST(Split, AssignMovesWholeTrianglesAndCapsTheirLoop) {
+  const Mesh sphere = icosphere(1.0, 3);
+  std::vector<char> cap(sphere.face_count(), 0);
+  double cap_area = 0;
+  const Eigen::VectorXd area = face_areas(sphere);
+  for (int f = 0; f < sphere.face_count(); ++f) {
+    cap[f] = sphere.V(sphere.F(f, 0), 2) + sphere.V(sphere.F(f, 1), 2) + sphere.V(sphere.F(f, 2), 2) > 1.5;
+    if (cap[f]) cap_area += area[f];
+  }
+  SplitMesh split(sphere);
+  split.assign(0, cap, 1);
+  EXPECT_EQ(split.piece_count(), sphere.face_count());  // nothing split
+  const std::vector<double> areas = split.label_areas();
+  ASSERT_EQ(areas.size(), 2u);
+  EXPECT_NEAR(areas[1], cap_area, 1e-12);
+  EXPECT_NEAR(areas[0] + areas[1], area.sum(), 1e-9);
+  for (int label : {0, 1}) {
+    RowMatrixX3d V;
+    RowMatrixX3i F;
+    split.part(label, true, V, F);
+    Mesh capped;
+    capped.V = V;
+    capped.F = F;
+    const EdgeTopology t = edge_topology(capped);
+    EXPECT_EQ(V.rows() - t.edges.rows() + F.rows(), 2) << label;  // closed, a sphere's Euler characteristic
+    EXPECT_EQ(2 * t.edges.rows(), 3 * F.rows()) << label;
+  }
+}
+
+}  // namespace
+}  // namespace icutter
