@@ -126,7 +126,7 @@ TEST_F(DemoTest, CutFileRoundTripsAndGivesTheSameLabels) {
 }
 
 TEST_F(DemoTest, TheRefinedCutIsWhatApplyLabelsAndSplits) {
-  for (const double band : {2.0, 0.0}) {  // refined (the default), the paper's isoline
+  for (const double band : {3.0, 0.0}) {  // refined (the default), the paper's isoline
     SessionOptions options;
     options.cut.refine_band = band;
     CutSession session(demo_->mesh, options);

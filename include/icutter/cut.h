@@ -73,9 +73,9 @@ struct CutOptions {
   // (refine_part), anywhere within refine_band isoline spacings of field value on either
   // side of it; the cut then runs along mesh edges. 0: the isoline itself is the cut (the
   // paper's). [choice]
-  double refine_band = 2;
+  double refine_band = 3;
   double refine_convex = 0;            // RefineCosts::convex_weight
-  double refine_stroke_pull = 0.8;     // RefineCosts::stroke_pull
+  double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
 };
 

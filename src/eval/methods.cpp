@@ -83,10 +83,10 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.concavity = ConcavityRule::MinCurvature; });
     add("isoline-cut", "[choice] the chosen isoline is the cut, not moved to the creases near it (the paper's)",
         [](EvalMethod& x) { x.cut.refine_band = 0; });
-    add("refine-band-1", "[choice] the cut moves within one isoline spacing, not two",
+    add("refine-band-1", "[choice] the cut moves within one isoline spacing, not three",
         [](EvalMethod& x) { x.cut.refine_band = 1; });
-    add("refine-band-3", "[choice] the cut moves within three isoline spacings, not two",
-        [](EvalMethod& x) { x.cut.refine_band = 3; });
+    add("refine-band-2", "[choice] the cut moves within two isoline spacings, not three",
+        [](EvalMethod& x) { x.cut.refine_band = 2; });
     add("refine-no-stroke-pull", "[choice] the moved cut is not drawn to the stroke",
         [](EvalMethod& x) { x.cut.refine_stroke_pull = 0; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
