@@ -206,7 +206,7 @@ json measure(const BenchOptions& options, const std::string& size) {
                           {"raycast", stats(raycast)},   {"total", stats(total)}};
 
   const CutFile strokes = bm.strokes ? *bm.strokes : simulated_strokes(*session, bm.seg, 4);
-  std::vector<double> sampling, field, isolines, stroke_total, ratios, baseline_total, pairs;
+  std::vector<double> sampling, field, isolines, refine, stroke_total, ratios, baseline_total, pairs;
   json per_stroke = json::array();
   std::vector<CutResult> firsts;
   for (std::size_t c = 0; c < strokes.cuts.size(); ++c) {
@@ -219,6 +219,7 @@ json measure(const BenchOptions& options, const std::string& size) {
         sampling.push_back(result.timings.sampling);
         field.push_back(result.timings.field);
         isolines.push_back(result.timings.isolines);
+        refine.push_back(result.timings.refine);
         stroke_total.push_back(result.timings.total);
         this_total.push_back(result.timings.total);
         if (r == 0) firsts.push_back(std::move(result));
@@ -255,7 +256,7 @@ json measure(const BenchOptions& options, const std::string& size) {
       const auto t = std::chrono::steady_clock::now();
       per_pair_field(L, some);
       const double field_ms = ms_since(t) / k * fast.pairs.size();
-      baseline = fast.timings.sampling + field_ms + fast.timings.isolines;
+      baseline = fast.timings.sampling + field_ms + fast.timings.isolines + fast.timings.refine;
       entry["baseline_pairs_timed"] = k;
     }
     entry["per_pair_total_ms"] = baseline;
@@ -268,6 +269,7 @@ json measure(const BenchOptions& options, const std::string& size) {
   out["stroke_ms"] = {{"sampling", stats(sampling)},
                       {"field", stats(field)},
                       {"isolines", stats(isolines)},
+                      {"refine", stats(refine)},
                       {"total", stats(stroke_total)}};
   out["pairs"] = stats(pairs);
   out["per_pair_total_ms"] = stats(baseline_total);
@@ -317,14 +319,14 @@ void print_tables(const std::vector<json>& results, const BenchOptions& options)
   fmt::print("\n## One stroke: stroke in, labels out (ms; median [min-max] over strokes x {} runs)\n\n",
              options.repeats);
   fmt::print(
-      "| mesh | strokes | pairs | sampling | field | isolines | total | per-pair total | speed-up |\n"
-      "|---|---|---|---|---|---|---|---|---|\n");
+      "| mesh | strokes | pairs | sampling | field | isolines | refine | total | per-pair total | speed-up |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : results) {
     if (r.contains("error")) continue;
     const json& s = r["stroke_ms"];
-    fmt::print("| {} | {} | {} | {} | {} | {} | {} | {}{} | {:.0f}x |\n", r["name"].get<std::string>(),
+    fmt::print("| {} | {} | {} | {} | {} | {} | {} | {} | {}{} | {:.0f}x |\n", r["name"].get<std::string>(),
                r["strokes"].size(), ms(r["pairs"]), ms(s["sampling"]), ms(s["field"]), ms(s["isolines"]),
-               ms(s["total"], true), ms(r["per_pair_total_ms"]),
+               ms(s["refine"]), ms(s["total"], true), ms(r["per_pair_total_ms"]),
                r["baseline_extrapolated"].get<bool>() ? " (extrapolated)" : "",
                r["ratio"]["median"].is_null() ? 0.0 : r["ratio"]["median"].get<double>());
   }

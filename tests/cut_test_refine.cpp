@@ -75,6 +75,26 @@ TEST(Refine, TheStrokePullsTheCutOnAFlatSheet) {
   EXPECT_NO_THROW(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs));
 }
 
+TEST(Refine, OnlyFacesNearTheFirstCutMoveAndSeedsSpareTheScan) {
+  Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
+  RefineCosts costs;
+  costs.max_distance = 0.1;  // the crease is 0.2 away from the first cut at x = 0.1
+  const std::vector<char> near = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  for (int f = 0; f < s.mesh.face_count(); ++f)
+    if (std::abs(s.centroid_x(f) - 0.1) > 0.1 + 0.07) EXPECT_EQ(near[f], s.part[f]) << f;
+  costs.max_distance = 0.5;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.3));
+  // Seeds: the faces beside the first cut give what the scan finds; no seed on the cut, no move.
+  std::vector<int> beside;
+  for (int f = 0; f < s.mesh.face_count(); ++f)
+    if (std::abs(s.centroid_x(f) - 0.1) < 0.1) beside.push_back(f);
+  std::vector<int> moved;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs, &beside, &moved), s.right_of(0.3));
+  EXPECT_FALSE(moved.empty());
+  const std::vector<int> far = {0};
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs, &far), s.part);
+}
+
 TEST(Refine, NothingMovesWithoutBothSidesOutsideTheBand) {
   Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
   // The band holds every part face: no fixed face of the part is left to keep.
@@ -106,6 +126,14 @@ TEST(CutLines, AnOpenLineAcrossASheetAndALoopAroundACap) {
     EXPECT_EQ(p.edge, -1);
   }
   EXPECT_NEAR(lines[0].length(), 2.0, 1e-9);
+  // The same line from the faces beside it only.
+  std::vector<int> beside;
+  for (int f = 0; f < s.mesh.face_count(); ++f)
+    if (std::abs(s.centroid_x(f) - 0.3) < 0.1) beside.push_back(f);
+  const std::vector<Polyline> again = part_cut_lines(s.mesh, s.geometry.topology, s.all, part, &beside);
+  ASSERT_EQ(again.size(), 1u);
+  ASSERT_EQ(again[0].points.size(), 21u);
+  for (std::size_t k = 0; k < 21; ++k) EXPECT_EQ(again[0].points[k].v0, lines[0].points[k].v0);
 
   const Mesh sphere = icosphere(1.0, 3);
   const EdgeTopology topology = edge_topology(sphere);

@@ -289,6 +289,7 @@ json Document::state_json() {
                {"area", cut["part"]["area"]},
                {"segment_area", cut["part"]["segment_area"]},
                {"cut", cut["cut"]},
+               {"refined", cut.value("refined", false)},
                {"pairs_used", cut["pairs"]["used"].size()},
                {"pairs_dropped", cut["pairs"]["dropped"].size()},
                {"timings_ms", cut["timings_ms"]}};

@@ -77,6 +77,7 @@ struct CutOptions {
   double refine_convex = 0;            // RefineCosts::convex_weight
   double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
+  double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
 };
 
 struct IsolineCandidate {
@@ -137,6 +138,9 @@ struct RefineCosts {
   std::vector<Eigen::Vector3d> stroke_points;
   double stroke_radius = 0;
   double stroke_pull = 0;  // in [0, 1]
+  // Only faces within this distance of the first cut may move (0: the whole band): the
+  // field is flat over much of a mesh, so its band alone can hold most of it.
+  double max_distance = 0;
 };
 
 // The part (#F mask over the segment's faces) moved to the cheapest cut nearby: a minimum
@@ -145,16 +149,22 @@ struct RefineCosts {
 // faces from the part's boundary; the other faces keep their side. Cutting across an edge
 // costs its length / (1 + d / mean d) (RefineCosts, the mean over the band's edges), so the
 // cut runs along creases and stays short. Returns `part` unchanged when the band holds no
-// face on the cut or every face of one side. O(band) memory; max-flow time on the band.
+// face on the cut or every face of one side. near_cut (optional): faces that hold every
+// face on the first cut (e.g. those its isoline crosses), so that no O(#F) scan looks for
+// them. moved_faces (optional): the faces that were free to move. O(#F) memory (a map per
+// face); max-flow time on the band.
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
-                              double hi, const RefineCosts& costs);
+                              double hi, const RefineCosts& costs, const std::vector<int>* near_cut = nullptr,
+                              std::vector<int>* moved_faces = nullptr);
 
 // The cut between the part's faces and the rest of the segment (#F masks) along mesh
 // edges: closed loops, and open lines that end at the mesh's border or a non-manifold
-// spot. Each point is a mesh vertex (v0 == v1, edge -1, t 0).
+// spot. Each point is a mesh vertex (v0 == v1, edge -1, t 0). faces (optional): faces that
+// hold every face of the part on the cut (O(their count) instead of O(#F + #E)).
 std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,
-                                     const std::vector<char>& segment_faces, const std::vector<char>& part);
+                                     const std::vector<char>& segment_faces, const std::vector<char>& part,
+                                     const std::vector<int>* faces = nullptr);
 
 // The 1-based index of the candidate with the largest score; 0 when none is valid.
 int choose_isoline(const std::vector<IsolineCandidate>& candidates);

@@ -105,9 +105,12 @@ void part_edge_face_counts(const Mesh& mesh, const EdgeTopology& topology, const
 // (#F) and the other faces, from -> to. within (#F, optional): only edges to faces marked
 // there count (the part's boundary with the rest of a region, e.g. what is left of a mesh
 // after some parts were cut off). An edge that two part faces share is no boundary.
+// faces (optional): only the edges of these faces are looked at, in O(their count), not
+// O(#F + #E).
 std::multimap<int, int> part_boundary_edges(const Mesh& mesh, const EdgeTopology& topology,
                                             const std::vector<char>& part_faces,
-                                            const std::vector<char>* within = nullptr);
+                                            const std::vector<char>* within = nullptr,
+                                            const std::vector<int>* faces = nullptr);
 
 // closed_loops of part_boundary_edges.
 std::vector<std::vector<int>> part_boundary_loops(const Mesh& mesh, const EdgeTopology& topology,

@@ -40,6 +40,7 @@ struct CutTimings {     // milliseconds
   double sampling = 0;  // RT1
   double field = 0;     // RT2
   double isolines = 0;  // RT3
+  double refine = 0;    // CutOptions::refine_band: the cut moved onto the creases (ours)
   double total = 0;     // stroke in, labels out
 };
 

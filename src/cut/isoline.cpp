@@ -391,10 +391,33 @@ void part_edge_face_counts(const Mesh& mesh, const EdgeTopology& topology, const
 }
 
 std::multimap<int, int> part_boundary_edges(const Mesh& mesh, const EdgeTopology& topology,
-                                            const std::vector<char>& part_faces, const std::vector<char>* within) {
+                                            const std::vector<char>& part_faces, const std::vector<char>* within,
+                                            const std::vector<int>* faces) {
+  std::multimap<int, int> next;
+  if (faces) {  // only the edges of these faces, each counted where it is met
+    auto counts_as_boundary = [&](int e) {
+      int in_part = 0, outside = 0;
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) {
+        const int g = topology.edge_faces[j];
+        if (part_faces[g])
+          ++in_part;
+        else if (!within || (*within)[g])
+          ++outside;
+      }
+      return in_part == 1 && outside >= 1;
+    };
+    std::vector<int> part_list;
+    for (int f : *faces)
+      if (part_faces[f]) part_list.push_back(f);
+    std::sort(part_list.begin(), part_list.end());
+    part_list.erase(std::unique(part_list.begin(), part_list.end()), part_list.end());
+    for (int f : part_list)
+      for (int k = 0; k < 3; ++k)
+        if (counts_as_boundary(topology.face_edges(f, k))) next.emplace(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
+    return next;
+  }
   std::vector<int> in_part, outside;
   part_edge_face_counts(mesh, topology, part_faces, within, in_part, outside);
-  std::multimap<int, int> next;
   for (int f = 0; f < mesh.face_count(); ++f) {
     if (!part_faces[f]) continue;
     for (int k = 0; k < 3; ++k) {

@@ -81,7 +81,8 @@ Eigen::Vector3d face_normal(const Mesh& mesh, int f) {
 
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
-                              double hi, const RefineCosts& costs) {
+                              double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
+                              std::vector<int>* moved_faces) {
   const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
   const StrokeGrid stroke(costs.stroke_points, costs.stroke_radius);
   const EdgeTopology& topology = geometry.topology;
@@ -96,19 +97,33 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
         if (const int g = topology.edge_faces[j]; g != f && segment_faces[g]) visit(g, e);
     }
   };
-  // Free faces: band faces reached through band faces from a band face on the cut.
+  // Free faces: band faces reached through band faces from the band faces on the cut, at
+  // most max_distance from the one each was reached from (a multi-source flood).
+  auto centroid = [&](int f) -> Eigen::Vector3d {
+    return (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))).transpose() / 3;
+  };
+  const double reach2 =
+      costs.max_distance > 0 ? costs.max_distance * costs.max_distance : std::numeric_limits<double>::infinity();
   std::vector<int> node(nf, -1), free_faces;
-  for (int f = 0; f < nf; ++f) {
-    if (!in_band(f) || node[f] >= 0) continue;
+  std::vector<Eigen::Vector3d> origin;  // per free face: the centroid of the cut face it was reached from
+  auto add_seed = [&](int f) {
+    if (node[f] >= 0 || !in_band(f)) return;
     bool on_cut = false;
     for_each_neighbour(f, [&](int g, int) { on_cut |= part[g] != part[f]; });
-    if (!on_cut) continue;
-    node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f);
-    for (std::size_t q = free_faces.size() - 1; q < free_faces.size(); ++q)
-      for_each_neighbour(free_faces[q], [&](int g, int) {
-        if (node[g] < 0 && in_band(g)) node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g);
-      });
+    if (on_cut) node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f), origin.push_back(centroid(f));
+  };
+  if (near_cut) {
+    for (int f : *near_cut) add_seed(f);
+  } else {
+    for (int f = 0; f < nf; ++f) add_seed(f);
   }
+  for (std::size_t q = 0; q < free_faces.size(); ++q)
+    for_each_neighbour(free_faces[q], [&](int g, int) {
+      if (node[g] >= 0 || !in_band(g)) return;
+      const Eigen::Vector3d from = origin[q];
+      if ((centroid(g) - from).squaredNorm() > reach2) return;
+      node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g), origin.push_back(from);
+    });
   if (free_faces.empty()) return part;
 
   // Katz and Tal's (2003) cost of cutting across an edge: its length / (1 + d / mean d), with
@@ -161,13 +176,15 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
                                     boost::get(boost::vertex_index, g), source, sink);
   std::vector<char> refined = part;
   for (int i = 0; i < n; ++i) refined[free_faces[i]] = g[i].color == boost::black_color;  // in the source's tree
+  if (moved_faces) *moved_faces = std::move(free_faces);
   return refined;
 }
 
 std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,
-                                     const std::vector<char>& segment_faces, const std::vector<char>& part) {
+                                     const std::vector<char>& segment_faces, const std::vector<char>& part,
+                                     const std::vector<int>* faces) {
   std::vector<Polyline> lines;
-  for (const EdgeChain& chain : chain_edges(part_boundary_edges(mesh, topology, part, &segment_faces))) {
+  for (const EdgeChain& chain : chain_edges(part_boundary_edges(mesh, topology, part, &segment_faces, faces))) {
     Polyline line;
     line.closed = chain.closed;
     for (int v : chain.vertices) {

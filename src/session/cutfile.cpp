@@ -208,6 +208,7 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
             {"sampling", result.timings.sampling},
             {"field", result.timings.field},
             {"isolines", result.timings.isolines},
+            {"refine", result.timings.refine},
             {"total", result.timings.total}}}};
 }
 

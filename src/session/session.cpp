@@ -227,7 +227,10 @@ CutResult CutSession::cut(const CutRequest& request) {
     if (in_region_side == result.part_is_region) result.part_triangles.push_back(f);
   }
   result.cut = chosen.region.boundary;
+  result.timings.isolines = ms_since(t);
+  t = std::chrono::steady_clock::now();
   if (options_.cut.refine_band > 0 && result.candidates.size() > 1) refine(result, seg);
+  result.timings.refine = ms_since(t);
   // Labels are per triangle: a part that gets none of them (or all of the segment's) would
   // be a cut that changes nothing, so it is refused (coarse meshes: two triangles, a cube).
   const int segment_triangles = seg.triangle_count;  // counted once, when the segment was made
@@ -235,7 +238,6 @@ CutResult CutSession::cut(const CutRequest& request) {
     throw Error(Status::NoUsableIsoline, "isoline " + std::to_string(result.chosen) +
                                              " leaves no whole triangle on one side (the mesh is too coarse there: " +
                                              std::to_string(segment_triangles) + " triangles in the segment)");
-  result.timings.isolines = ms_since(t);
   result.timings.total = ms_since(start) - result.timings.factor;
   return result;
 }
@@ -256,15 +258,26 @@ void CutSession::refine(CutResult& result, const Segment& seg) const {
   for (const VertexPair& p : result.pairs) d.push_back((mesh_.V.row(p.foreground) - mesh_.V.row(p.background)).norm());
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   costs.stroke_radius = options.refine_stroke_radius * d[d.size() / 2];
-  std::vector<char> refined =
-      refine_part(mesh_, geometry_, result.field, seg.faces, part, chosen.value - reach, chosen.value + reach, costs);
+  costs.max_distance = options.refine_reach * d[d.size() / 2];
+  // The faces of the first cut: those on the edges its isoline crosses.
+  std::vector<int> near_cut;
+  for (const Polyline& line : result.cut)
+    for (const EdgePoint& p : line.points)
+      if (p.edge >= 0)
+        for (int j = geometry_.topology.edge_face_start[p.edge]; j < geometry_.topology.edge_face_start[p.edge + 1];
+             ++j)
+          near_cut.push_back(geometry_.topology.edge_faces[j]);
+  std::vector<int> moved;
+  std::vector<char> refined = refine_part(mesh_, geometry_, result.field, seg.faces, part, chosen.value - reach,
+                                          chosen.value + reach, costs, &near_cut, &moved);
   if (refined == part) return;
   result.refined = true;
   result.part_triangles.clear();
   result.part_area = 0;
   for (int f = 0; f < nf; ++f)
     if (refined[f]) result.part_triangles.push_back(f), result.part_area += geometry_.face_area[f];
-  result.cut = part_cut_lines(mesh_, geometry_.topology, seg.faces, refined);
+  moved.insert(moved.end(), near_cut.begin(), near_cut.end());
+  result.cut = part_cut_lines(mesh_, geometry_.topology, seg.faces, refined, &moved);
 }
 
 int CutSession::apply(const CutResult& result) {

@@ -39,6 +39,7 @@ export class Panel {
       const lines = [
         `cut in <b>${t.total.toFixed(1)} ms</b>` + (this.rtt ? ` (${Math.round(this.rtt)} ms to the screen)` : ''),
         `sampling ${t.sampling.toFixed(1)} · field ${t.field.toFixed(1)} · isolines ${t.isolines.toFixed(1)}` +
+          (t.refine > 0 ? ` · refine ${t.refine.toFixed(1)}` : '') +
           (t.factor > 0 ? ` · factorization ${t.factor.toFixed(0)}` : ''),
         `${p.spec.strokes.length} stroke${p.spec.strokes.length > 1 ? 's' : ''}, ${p.pairs_used} pairs · ` +
           `part ${p.triangles} triangles, ${percent}% of the segment${p.flip ? ' (flipped)' : ''}`,
@@ -48,7 +49,8 @@ export class Panel {
       slider.max = String(p.isolines.length);
       slider.value = String(p.chosen);
       const valid = p.isolines.filter((c) => c.valid).length;
-      $('isoline-value').textContent = `${p.chosen} of ${p.isolines.length} (${valid} usable)`;
+      $('isoline-value').textContent =
+        `${p.chosen} of ${p.isolines.length} (${valid} usable)` + (p.refined ? ', moved onto the creases' : '');
     }
     const list = $('parts');
     list.innerHTML = '';
