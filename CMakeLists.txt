@@ -40,6 +40,8 @@ find_package(fmt REQUIRED)
 find_package(PNG REQUIRED)  # images in `icutter eval --report`
 # CGAL is header-only here; only its polygon-soup readers are used (src/io/read_mesh.cpp).
 find_package(CGAL REQUIRED)
+# Boost.Graph (header-only): the Boykov-Kolmogorov max-flow of the refined cut (src/cut/refine.cpp).
+find_package(Boost 1.74 REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(bench)

@@ -11,6 +11,7 @@ PACKAGES=(
   libsuitesparse-dev libopenblas-dev libmetis-dev  # CHOLMOD sparse Cholesky over OpenBLAS, METIS ordering
   libembree-dev                            # ray casting strokes onto the mesh
   libcgal-dev                              # mesh readers (OBJ, OFF, PLY, STL) as polygon soups
+  libboost-dev                             # Boost.Graph's max-flow: the cut moved onto the creases
   libtbb-dev                               # parallel precomputation
   nlohmann-json3-dev                       # cut files and result JSON
   libcli11-dev libfmt-dev                  # command line and output formatting

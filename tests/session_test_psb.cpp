@@ -307,15 +307,17 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
       ids.size(), n, without_view, successes, 100 * rate, median(ious), ms_since(start) / 1000);
 
   ASSERT_GE(n, 30);
-  // Measured (Release, 3 models a category, segmentation _0, default options): 187 of 213
-  // cases = 87.8% with IoU >= 0.9, median IoU 0.974 (186 = 87.3%, median 0.971, with kmin < 0
-  // as the concavity test; 176 = 82.6% also with the paper's k_gamma 5, the nearness factor
-  // at radius 1 and no part size factor). Before the isovalues were spread over
-  // the field's range (and with ALGORITHM.md's H < 0 concavity and feature points) it was
-  // 137 = 64.3%, median 0.939: the averaged field of point pairs lies in a narrow band
-  // around 0.5, between two of the paper's isovalues i / 16. The printed diagnosis splits
-  // the failures. The threshold sits about 8 points below the measured rate.
-  EXPECT_GE(rate, 0.79) << "IoU >= 0.9 in " << successes << " of " << n << " cases";
+  // Measured (Release, 3 models a category, segmentation _0, default options): 194 of 213
+  // cases = 91.1% with IoU >= 0.9, median IoU 0.978, with the cut refined onto the creases
+  // near the isoline (187 = 87.8%, median 0.974, with the isoline itself as the cut; 186 =
+  // 87.3% also with kmin < 0 as the concavity test; 176 = 82.6% also with the paper's
+  // k_gamma 5, the nearness factor at radius 1 and no part size factor). Before the
+  // isovalues were spread over the field's range (and with ALGORITHM.md's H < 0 concavity
+  // and feature points) it was 137 = 64.3%, median 0.939: the averaged field of point pairs
+  // lies in a narrow band around 0.5, between two of the paper's isovalues i / 16. The
+  // printed diagnosis splits the failures. The threshold sits about 8 points below the
+  // measured rate.
+  EXPECT_GE(rate, 0.83) << "IoU >= 0.9 in " << successes << " of " << n << " cases";
 }
 
 // The fast field (one factorization, sparse forward solves) equals the paper's per-pair
