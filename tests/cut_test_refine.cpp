@@ -70,9 +70,58 @@ TEST(Refine, TheStrokePullsTheCutOnAFlatSheet) {
   costs.stroke_radius = 0.1;
   costs.stroke_pull = 0.8;
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.4));
-  // Non-finite stroke points are ignored, not a crash.
+  // Non-finite stroke points are ignored, and points far beyond int cells are no overflow.
   costs.stroke_points.assign(3, Eigen::Vector3d::Constant(std::nan("")));
+  costs.stroke_points.push_back(Eigen::Vector3d::Constant(1e12));
+  costs.stroke_points.push_back(Eigen::Vector3d::Constant(-1e300));
   EXPECT_NO_THROW(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs));
+}
+
+TEST(Refine, TiesKeepTheFirstCutOnAFlatSheetAndFlipAlike) {
+  // Every straight cut across the flat sheet is as long as the first: it stays, on either side.
+  // The band is centred on the first cut's value (0.55 at x = 0.1), as the session makes it.
+  Sheet s(nullptr);
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.35, 0.75, RefineCosts{}), s.part);
+  std::vector<char> rest(s.part.size());
+  for (std::size_t f = 0; f < rest.size(); ++f) rest[f] = !s.part[f];
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, rest, 0.35, 0.75, RefineCosts{}), rest);
+}
+
+// Regression (review of stop 11): on a closed mesh wound inward the valley looked convex
+// (the geometry turns the vertex normals outward; the triangles' own normals did not).
+TEST(Refine, InvertedWindingStillFindsTheGroove) {
+  // A capped cone (z from -1 to 1, rows every 0.1, radius 0.5 to 1.5) with a V groove at
+  // z = 0: the band's shortest loop is at its narrow end, its only valley is the groove.
+  for (const bool inverted : {false, true}) {
+    Mesh tube = cylinder(1.0, 2.0, 32, 21, true);
+    for (int v = 0; v < tube.vertex_count(); ++v) {
+      const double z = tube.V(v, 2), r = 1 + 0.5 * z - 0.1 * std::max(0.0, 1 - std::abs(z) / 0.1);
+      tube.V(v, 0) *= r, tube.V(v, 1) *= r;
+    }
+    if (inverted) tube.F.col(1).swap(tube.F.col(2));
+    const MeshGeometry geometry = compute_geometry(tube);
+    const Eigen::VectorXd field = (tube.V.col(2).array() + 1) / 2;
+    const std::vector<char> all(tube.face_count(), 1);
+    auto above = [&](double z) {
+      std::vector<char> mask(tube.face_count(), 0);
+      for (int f = 0; f < tube.face_count(); ++f)
+        mask[f] = tube.V(tube.F(f, 0), 2) + tube.V(tube.F(f, 1), 2) + tube.V(tube.F(f, 2), 2) > 3 * z;
+      return mask;
+    };
+    EXPECT_EQ(refine_part(tube, geometry, field, all, above(-0.3), 0.15, 0.55, RefineCosts{}), above(0.0))
+        << (inverted ? "wound inward" : "wound outward");
+  }
+}
+
+// Regression (review of stop 11): a group of free faces that touched the part's side only
+// (the sheet's edge beyond it) joined the part whole, and its cut vanished.
+TEST(Refine, AGroupTouchingOneSideOnlyKeepsItsFaces) {
+  Sheet s(nullptr);
+  s.field = (s.mesh.V.col(0).array() + 0.15).abs();
+  for (int f = 0; f < s.mesh.face_count(); ++f) s.part[f] = s.centroid_x(f) > -0.8 && s.centroid_x(f) < 0.5;
+  const std::vector<char> refined = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.45, 0.9, RefineCosts{});
+  for (int f = 0; f < s.mesh.face_count(); ++f)
+    if (s.centroid_x(f) < 0) EXPECT_EQ(refined[f], s.part[f]) << f;
 }
 
 TEST(Refine, OnlyFacesNearTheFirstCutMoveAndSeedsSpareTheScan) {
@@ -143,6 +192,20 @@ TEST(CutLines, AnOpenLineAcrossASheetAndALoopAroundACap) {
   const std::vector<Polyline> loops = part_cut_lines(sphere, topology, all, cap);
   ASSERT_EQ(loops.size(), 1u);
   EXPECT_TRUE(loops[0].closed);
+  // Regression (review of stop 11): a cut that moved onto the band's far edge on the part's
+  // side lies between fixed part faces and moved faces; listing the moved faces finds it.
+  Sheet crease([](double x, double) { return 0.5 * std::abs(x - 0.6); });
+  std::vector<int> beside_first, moved;
+  for (int f = 0; f < crease.mesh.face_count(); ++f)
+    if (std::abs(crease.centroid_x(f) - 0.1) < 0.1) beside_first.push_back(f);
+  const std::vector<char> moved_part = refine_part(crease.mesh, crease.geometry, crease.field, crease.all, crease.part,
+                                                   0.4, 0.8, RefineCosts{}, &beside_first, &moved);
+  ASSERT_EQ(moved_part, crease.right_of(0.6));
+  moved.insert(moved.end(), beside_first.begin(), beside_first.end());
+  const std::vector<Polyline> far_edge =
+      part_cut_lines(crease.mesh, crease.geometry.topology, crease.all, moved_part, &moved);
+  ASSERT_EQ(far_edge.size(), 1u);
+  EXPECT_EQ(far_edge[0].points.size(), 21u);
   // Nothing to cut: no line.
   EXPECT_TRUE(part_cut_lines(sphere, topology, all, all).empty());
 }
@@ -156,6 +219,9 @@ TEST(CutLines, ChainsOpenFirstThenLoops) {
   EXPECT_TRUE(chains[1].closed);
   EXPECT_EQ(chains[1].vertices, (std::vector<int>{1, 2, 3}));
   EXPECT_EQ(closed_loops(next), (std::vector<std::vector<int>>{{1, 2, 3}}));
+  // Regression (review of stop 11): a chain that runs into a loop at a pinch vertex left
+  // the loop out of closed_loops.
+  EXPECT_EQ(closed_loops({{1, 2}, {2, 3}, {3, 1}, {5, 1}}), (std::vector<std::vector<int>>{{1, 2, 3}}));
 }
 
 TEST(Split, AssignMovesWholeTrianglesAndCapsTheirLoop) {

@@ -92,8 +92,9 @@ struct EdgeChain {
 // (non-manifold spots) the chain takes the first and the others start chains of their own.
 std::vector<EdgeChain> chain_edges(std::multimap<int, int> next);
 
-// The closed chains of chain_edges with at least three vertices; the open ones (open
-// boundaries, non-manifold spots) are left out.
+// Chains directed edges into closed loops of at least three vertices, each started at the
+// smallest vertex left; chains that do not close (open boundaries, non-manifold spots) are
+// left out.
 std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next);
 
 // Per edge (#E), how many faces marked in part_faces (#F) use it, and how many other faces
@@ -105,8 +106,8 @@ void part_edge_face_counts(const Mesh& mesh, const EdgeTopology& topology, const
 // (#F) and the other faces, from -> to. within (#F, optional): only edges to faces marked
 // there count (the part's boundary with the rest of a region, e.g. what is left of a mesh
 // after some parts were cut off). An edge that two part faces share is no boundary.
-// faces (optional): only the edges of these faces are looked at, in O(their count), not
-// O(#F + #E).
+// faces (optional): only the edges of these faces are looked at (a boundary edge counts
+// when either of its faces is listed), in O(their count), not O(#F + #E).
 std::multimap<int, int> part_boundary_edges(const Mesh& mesh, const EdgeTopology& topology,
                                             const std::vector<char>& part_faces,
                                             const std::vector<char>* within = nullptr,

@@ -373,9 +373,22 @@ std::vector<EdgeChain> chain_edges(std::multimap<int, int> next) {
 }
 
 std::vector<std::vector<int>> closed_loops(std::multimap<int, int> next) {
+  // Begin-first, not chain_edges' open-chains-first: a loop that a dangling chain runs into
+  // at a pinch vertex stays a loop here.
   std::vector<std::vector<int>> loops;
-  for (EdgeChain& chain : chain_edges(std::move(next)))
-    if (chain.closed && chain.vertices.size() >= 3) loops.push_back(std::move(chain.vertices));
+  while (!next.empty()) {
+    std::vector<int> loop{next.begin()->first};
+    int at = next.begin()->second;
+    next.erase(next.begin());
+    while (at != loop.front()) {
+      auto it = next.find(at);
+      if (it == next.end()) break;
+      loop.push_back(at);
+      at = it->second;
+      next.erase(it);
+    }
+    if (at == loop.front() && loop.size() >= 3) loops.push_back(std::move(loop));
+  }
   return loops;
 }
 
@@ -394,26 +407,25 @@ std::multimap<int, int> part_boundary_edges(const Mesh& mesh, const EdgeTopology
                                             const std::vector<char>& part_faces, const std::vector<char>* within,
                                             const std::vector<int>* faces) {
   std::multimap<int, int> next;
-  if (faces) {  // only the edges of these faces, each counted where it is met
-    auto counts_as_boundary = [&](int e) {
-      int in_part = 0, outside = 0;
+  if (faces) {  // only the edges of these faces (on either side), each counted where it is met
+    std::vector<int> edges;
+    for (int f : *faces)
+      for (int k = 0; k < 3; ++k) edges.push_back(topology.face_edges(f, k));
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (int e : edges) {
+      int in_part = 0, outside = 0, part_face = -1;
       for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) {
         const int g = topology.edge_faces[j];
         if (part_faces[g])
-          ++in_part;
+          ++in_part, part_face = g;
         else if (!within || (*within)[g])
           ++outside;
       }
-      return in_part == 1 && outside >= 1;
-    };
-    std::vector<int> part_list;
-    for (int f : *faces)
-      if (part_faces[f]) part_list.push_back(f);
-    std::sort(part_list.begin(), part_list.end());
-    part_list.erase(std::unique(part_list.begin(), part_list.end()), part_list.end());
-    for (int f : part_list)
-      for (int k = 0; k < 3; ++k)
-        if (counts_as_boundary(topology.face_edges(f, k))) next.emplace(mesh.F(f, k), mesh.F(f, (k + 1) % 3));
+      if (in_part != 1 || outside < 1) continue;
+      for (int k = 0; k < 3; ++k)  // the edge as its part face sees it
+        if (topology.face_edges(part_face, k) == e) next.emplace(mesh.F(part_face, k), mesh.F(part_face, (k + 1) % 3));
+    }
     return next;
   }
   std::vector<int> in_part, outside;

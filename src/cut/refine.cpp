@@ -49,7 +49,7 @@ class StrokeGrid {
       if (p.allFinite()) cells_[key(cell(p))].push_back(p);
   }
   double nearness(const Eigen::Vector3d& x) const {
-    if (cells_.empty()) return 0;
+    if (cells_.empty() || !x.allFinite()) return 0;
     const Eigen::Vector3i c = cell(x);
     double best = std::numeric_limits<double>::infinity();
     for (int i = -1; i <= 1; ++i)
@@ -61,7 +61,10 @@ class StrokeGrid {
   }
 
  private:
-  Eigen::Vector3i cell(const Eigen::Vector3d& p) const { return (p / (3 * radius_)).array().floor().cast<int>(); }
+  // Clamped so that far or huge coordinates (1e7 at a millimetre radius) stay in int range.
+  Eigen::Vector3i cell(const Eigen::Vector3d& p) const {
+    return (p / (3 * radius_)).array().floor().cwiseMax(-1e6).cwiseMin(1e6).cast<int>();
+  }
   static std::uint64_t key(const Eigen::Vector3i& c) {
     return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) |
            (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) | (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
@@ -70,11 +73,22 @@ class StrokeGrid {
   std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
 };
 
-Eigen::Vector3d face_normal(const Mesh& mesh, int f) {
+// The unit normal of triangle f, turned to the side of its vertices' normals (which the
+// geometry turns outward per closed component), so that an inverted or inconsistently
+// wound mesh still tells concave from convex.
+Eigen::Vector3d face_normal(const Mesh& mesh, const MeshGeometry& geometry, int f) {
   const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
-  const Eigen::Vector3d n = (b - a).cross(c - a);
+  Eigen::Vector3d n = (b - a).cross(c - a);
   const double length = n.norm();
-  return length > 0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
+  if (!(length > 0)) return Eigen::Vector3d::Zero();
+  n /= length;
+  if (geometry.normals.rows() == mesh.vertex_count()) {
+    const Eigen::Vector3d outward =
+        (geometry.normals.row(mesh.F(f, 0)) + geometry.normals.row(mesh.F(f, 1)) + geometry.normals.row(mesh.F(f, 2)))
+            .transpose();
+    if (n.dot(outward) < 0) n = -n;
+  }
+  return n;
 }
 
 }  // namespace
@@ -127,7 +141,11 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   if (free_faces.empty()) return part;
 
   // Katz and Tal's (2003) cost of cutting across an edge: its length / (1 + d / mean d), with
-  // d = eta (1 - cos dihedral angle), eta 1 on concave edges and convex_weight on convex ones.
+  // d = eta (1 - cos dihedral angle), eta 1 on concave edges and convex_weight on convex ones;
+  // times 1 + tie_bias x the edge's field distance from the first cut (as a share of the
+  // band's half-width), so that among equal cuts (a flat tube) the nearest to it wins.
+  constexpr double tie_bias = 0.01;
+  const double middle = (lo + hi) / 2, half_width = (hi - lo) / 2;
   struct Link {
     int f, g;  // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
     double length, d, near;
@@ -135,11 +153,11 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   std::vector<Link> links;
   double d_sum = 0;
   for (int f : free_faces) {
-    const Eigen::Vector3d nf_ = face_normal(mesh, f);
+    const Eigen::Vector3d nf_ = face_normal(mesh, geometry, f);
     const Eigen::Vector3d cf = (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))) / 3;
     for_each_neighbour(f, [&](int g, int e) {
       if (node[g] >= 0 && g < f) return;  // each free pair once
-      const Eigen::Vector3d ng = face_normal(mesh, g);
+      const Eigen::Vector3d ng = face_normal(mesh, geometry, g);
       const Eigen::Vector3d cg = (mesh.V.row(mesh.F(g, 0)) + mesh.V.row(mesh.F(g, 1)) + mesh.V.row(mesh.F(g, 2))) / 3;
       const bool concave = (cg - cf).dot(nf_) > 0;
       const double d = (concave ? 1.0 : convex_weight) * (1 - std::clamp(nf_.dot(ng), -1.0, 1.0));
@@ -148,17 +166,32 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
           stroke_pull > 0
               ? stroke.nearness((mesh.V.row(topology.edges(e, 0)) + mesh.V.row(topology.edges(e, 1))).transpose() / 2)
               : 0;
-      links.push_back({f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length, d, near});
+      const double off = half_width > 0 ? std::min(1.0, std::abs((value(f) + value(g)) / 2 - middle) / half_width) : 0;
+      links.push_back({f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d, near});
       d_sum += d;
     });
   }
   const double d_mean = links.empty() ? 0 : d_sum / links.size();
 
-  bool part_terminal = false, rest_terminal = false;
-  for (const Link& l : links) part_terminal |= l.g == -1, rest_terminal |= l.g == -2;
-  if (!part_terminal || !rest_terminal) return part;  // the band holds a whole side: nothing to keep
-
+  // Each connected group of free faces moves only when it touches fixed faces of both
+  // sides; a group that touches one side only (the band holds a whole side there) or none
+  // keeps its faces' sides, whatever the other groups do.
   const int n = static_cast<int>(free_faces.size());
+  std::vector<int> group(n);
+  for (int i = 0; i < n; ++i) group[i] = i;
+  auto find = [&](int i) {
+    while (group[i] != i) i = group[i] = group[group[i]];
+    return i;
+  };
+  for (const Link& l : links)
+    if (l.g >= 0) group[find(node[l.f])] = find(node[l.g]);
+  std::vector<char> touches(n, 0);  // per group root: 1 the part's side, 2 the rest's
+  for (const Link& l : links)
+    if (l.g < 0) touches[find(node[l.f])] |= l.g == -1 ? 1 : 2;
+  bool any_moves = false;
+  for (int i = 0; i < n; ++i) any_moves |= find(i) == i && touches[i] == 3;
+  if (!any_moves) return part;
+
   const int source = n, sink = n + 1;  // source: the part's side
   FlowGraph g(n + 2);
   for (const Link& l : links) {
@@ -175,7 +208,8 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
                                     boost::get(&NodeData::color, g), boost::get(&NodeData::distance, g),
                                     boost::get(boost::vertex_index, g), source, sink);
   std::vector<char> refined = part;
-  for (int i = 0; i < n; ++i) refined[free_faces[i]] = g[i].color == boost::black_color;  // in the source's tree
+  for (int i = 0; i < n; ++i)  // black: in the source's tree
+    if (touches[find(i)] == 3) refined[free_faces[i]] = g[i].color == boost::black_color;
   if (moved_faces) *moved_faces = std::move(free_faces);
   return refined;
 }
