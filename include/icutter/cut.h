@@ -166,6 +166,10 @@ std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topol
                                      const std::vector<char>& segment_faces, const std::vector<char>& part,
                                      const std::vector<int>* faces = nullptr);
 
+// The median T_f-T_b distance of the pairs (the upper median for an even count); 0 for no
+// pairs. The nearness radius and the refined cut's distances are multiples of it.
+double median_pair_distance(const Mesh& mesh, const std::vector<VertexPair>& pairs);
+
 // The 1-based index of the candidate with the largest score; 0 when none is valid.
 int choose_isoline(const std::vector<IsolineCandidate>& candidates);
 

@@ -111,7 +111,8 @@ class CutSession {
  private:
   struct Segment;
   const Segment& segment(int label);
-  void refine(CutResult& result, const Segment& seg) const;  // CutOptions::refine_band
+  // CutOptions::refine_band; stroke_vertices: the used samples' vertices (T_i).
+  void refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const;
 
   Mesh mesh_;
   SessionOptions options_;

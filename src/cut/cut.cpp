@@ -130,10 +130,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   // Near the stroke: within near_radius times the pairs' median T_f-T_b distance of a stroke point.
   double near_radius = 0;
   if (options.near_stroke && !stroke_vertices.empty() && !pairs.empty()) {
-    std::vector<double> d;
-    for (const VertexPair& p : pairs) d.push_back((mesh.V.row(p.foreground) - mesh.V.row(p.background)).norm());
-    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-    near_radius = options.near_radius * d[d.size() / 2];
+    near_radius = options.near_radius * median_pair_distance(mesh, pairs);
   }
   std::vector<IsolineCandidate> candidates(N);
   std::vector<double> curvature_measure(N, 0), length_measure(N, 0);
@@ -315,6 +312,15 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
   region.face_count = static_cast<int>(region.faces.size());
   region.first_face = region.faces.front();
   return true;
+}
+
+double median_pair_distance(const Mesh& mesh, const std::vector<VertexPair>& pairs) {
+  if (pairs.empty()) return 0;
+  std::vector<double> d;
+  d.reserve(pairs.size());
+  for (const VertexPair& p : pairs) d.push_back((mesh.V.row(p.foreground) - mesh.V.row(p.background)).norm());
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
 }
 
 int choose_isoline(const std::vector<IsolineCandidate>& candidates) {

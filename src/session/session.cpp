@@ -229,7 +229,7 @@ CutResult CutSession::cut(const CutRequest& request) {
   result.cut = chosen.region.boundary;
   result.timings.isolines = ms_since(t);
   t = std::chrono::steady_clock::now();
-  if (options_.cut.refine_band > 0 && result.candidates.size() > 1) refine(result, seg);
+  if (options_.cut.refine_band > 0 && result.candidates.size() > 1) refine(result, seg, stroke_vertices);
   result.timings.refine = ms_since(t);
   // Labels are per triangle: a part that gets none of them (or all of the segment's) would
   // be a cut that changes nothing, so it is refused (coarse meshes: two triangles, a cube).
@@ -242,7 +242,7 @@ CutResult CutSession::cut(const CutRequest& request) {
   return result;
 }
 
-void CutSession::refine(CutResult& result, const Segment& seg) const {
+void CutSession::refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const {
   const CutOptions& options = options_.cut;
   const IsolineCandidate& chosen = result.candidates[result.chosen - 1];
   const double reach = options.refine_band * (result.candidates[1].value - result.candidates[0].value);
@@ -252,13 +252,10 @@ void CutSession::refine(CutResult& result, const Segment& seg) const {
   RefineCosts costs;
   costs.convex_weight = options.refine_convex;
   costs.stroke_pull = options.refine_stroke_pull;
-  for (const StrokeSample& s : result.samples)
-    if (s.used && s.vertex >= 0) costs.stroke_points.push_back(mesh_.V.row(s.vertex).transpose());
-  std::vector<double> d;
-  for (const VertexPair& p : result.pairs) d.push_back((mesh_.V.row(p.foreground) - mesh_.V.row(p.background)).norm());
-  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  costs.stroke_radius = options.refine_stroke_radius * d[d.size() / 2];
-  costs.max_distance = options.refine_reach * d[d.size() / 2];
+  for (int v : stroke_vertices) costs.stroke_points.push_back(mesh_.V.row(v).transpose());
+  const double pair_distance = median_pair_distance(mesh_, result.pairs);
+  costs.stroke_radius = options.refine_stroke_radius * pair_distance;
+  costs.max_distance = options.refine_reach * pair_distance;
   // The faces of the first cut: those on the edges its isoline crosses.
   std::vector<int> near_cut;
   for (const Polyline& line : result.cut)
