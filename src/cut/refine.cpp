@@ -154,18 +154,15 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   double d_sum = 0;
   for (int f : free_faces) {
     const Eigen::Vector3d nf_ = face_normal(mesh, geometry, f);
-    const Eigen::Vector3d cf = (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))) / 3;
+    const Eigen::Vector3d cf = centroid(f);
     for_each_neighbour(f, [&](int g, int e) {
       if (node[g] >= 0 && g < f) return;  // each free pair once
       const Eigen::Vector3d ng = face_normal(mesh, geometry, g);
-      const Eigen::Vector3d cg = (mesh.V.row(mesh.F(g, 0)) + mesh.V.row(mesh.F(g, 1)) + mesh.V.row(mesh.F(g, 2))) / 3;
-      const bool concave = (cg - cf).dot(nf_) > 0;
+      const bool concave = (centroid(g) - cf).dot(nf_) > 0;
       const double d = (concave ? 1.0 : convex_weight) * (1 - std::clamp(nf_.dot(ng), -1.0, 1.0));
-      const double length = (mesh.V.row(topology.edges(e, 0)) - mesh.V.row(topology.edges(e, 1))).norm();
-      const double near =
-          stroke_pull > 0
-              ? stroke.nearness((mesh.V.row(topology.edges(e, 0)) + mesh.V.row(topology.edges(e, 1))).transpose() / 2)
-              : 0;
+      const Eigen::Vector3d a = mesh.V.row(topology.edges(e, 0)), b = mesh.V.row(topology.edges(e, 1));
+      const double length = (a - b).norm();
+      const double near = stroke_pull > 0 ? stroke.nearness((a + b) / 2) : 0;
       const double off = half_width > 0 ? std::min(1.0, std::abs((value(f) + value(g)) / 2 - middle) / half_width) : 0;
       links.push_back({f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d, near});
       d_sum += d;
