@@ -133,6 +133,36 @@ TEST(HarmonicSolver, SeveralComponentsAreGroundedOnceEach) {
   EXPECT_THROW(solver.averaged_field({{1, n * n + 1, 1.0}}), Error);
 }
 
+// Big enough that the backward half of the solve runs sibling subtrees in parallel (from
+// 20,000 factor columns): two large grids, a small one and isolated vertices, so that the
+// forest has large and small trees side by side; pairs on all but one of them.
+TEST(HarmonicSolver, ParallelBackwardSolveGivesThePerPairField) {
+  const int a = 160, b = 150, c = 20;
+  auto edges = random_grid(a, 0, 21);
+  const auto second = random_grid(b, a * a, 22), third = random_grid(c, a * a + b * b, 23);
+  edges.insert(edges.end(), second.begin(), second.end());
+  edges.insert(edges.end(), third.begin(), third.end());
+  const int total = a * a + b * b + c * c + 3;
+  auto L = graph_laplacian(total, edges);
+  HarmonicSolver solver(L);
+  EXPECT_EQ(solver.component_count(), 6);
+  std::mt19937 rng(9);
+  std::vector<VertexPair> pairs;
+  auto add_pairs = [&](int first, int count, int how_many) {
+    std::uniform_int_distribution<int> vertex(first, first + count - 1);
+    for (int i = 0; i < how_many; ++i) pairs.push_back({vertex(rng), vertex(rng), 1.0 + i});
+  };
+  add_pairs(0, a * a, 5);
+  add_pairs(a * a, b * b, 4);
+  add_pairs(a * a + b * b, c * c, 2);
+  const Eigen::VectorXd fast = solver.averaged_field(pairs);
+  const Eigen::VectorXd slow = per_pair_field(L, pairs);
+  EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-9);
+  for (int v = a * a + b * b + c * c; v < total; ++v) EXPECT_EQ(fast[v], 0.0);
+  // The same field again: the reused workspace gives the same numbers.
+  EXPECT_EQ((solver.averaged_field(pairs) - fast).lpNorm<Eigen::Infinity>(), 0.0);
+}
+
 TEST(HarmonicSolver, NoPairsGiveZeroField) {
   auto L = graph_laplacian(5, chain(0, 5, 1.0));
   HarmonicSolver solver(L);

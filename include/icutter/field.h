@@ -1,7 +1,9 @@
 // The scalar field of paper section 3.2: the mu-weighted average of per-pair harmonic
 // fields, computed three ways (ALGORITHM.md):
 //   - FieldMethod::Fast: one precomputed factorization of the grounded Laplacian; a
-//     stroke costs one full solve plus one sparse forward solve per pair.
+//     stroke costs sparse forward solves from the pairs' vertices (one blocked pass),
+//     whose weighted sum is the forward half of the field, then one backward solve over
+//     the whole factor (sibling subtrees of the elimination tree in parallel).
 //   - FieldMethod::PerPair: the paper's way, one Dirichlet solve per pair (slow; checks).
 //   - FieldMethod::Naive: one Dirichlet solve with every T_f = 1 and every T_b = 0.
 // Fields are 0 on connected components that hold no pair.

@@ -1,4 +1,6 @@
 // The fast averaged field (ALGORITHM.md, "The fast way to the same numbers").
+#include <tbb/task_group.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -129,6 +131,68 @@ struct HarmonicSolver::Impl {
       xb[i] = yb_z;
     }
     for (int j : union_nodes) slot_of[j] = -1;
+  }
+
+  // The field G^-T y for y = sum_s weight[s] y_s, the y_s being the forward solves that
+  // resistances() left in `block` (weight per source, in the order of `sources`). CHOLMOD's
+  // full solve would redo the forward half, which is nonzero only on the union of the
+  // sources' paths; the backward half reads every column once (x_j = (y_j - sum_i G_ij x_i)
+  // / G_jj, the rows i below j already known). Returns x per factor position.
+  const std::vector<double>& backward_from_sources(const std::vector<double>& weight) const {
+    const int kept = factor->size();
+    std::vector<double>& x = rhs;
+    x.assign(kept, 0.0);
+    for (std::size_t k = 0; k < union_nodes.size(); ++k) {
+      const double* yk = block.data() + offset[k];
+      double sum = 0;
+      for (int r = range_lo[k]; r < range_hi[k]; ++r) sum += weight[r] * yk[r - range_lo[k]];
+      x[union_nodes[k]] = sum;
+    }
+    backward_forest(0, kept - 1, x);
+    return x;
+  }
+
+  // Column j of the backward solve, once every ancestor of j is done.
+  void backward_column(int j, std::vector<double>& x) const {
+    const detail::FactorColumn col = factor->column(j);
+    double sum = x[j];
+    for (int q = 1; q < col.count; ++q) sum -= col.values[q] * x[col.rows[q]];
+    x[j] = sum / col.values[0];
+  }
+
+  // The backward solve over the whole subtrees that make up positions lo..hi (postorder:
+  // the last is a root, its subtree first_descendant[hi]..hi, and so on leftwards). Sibling
+  // subtrees share no rows, so the large ones run in parallel once their parent is done.
+  void backward_forest(int lo, int hi, std::vector<double>& x) const {
+    constexpr int kSerialBelow = 20000;  // nodes; smaller subtrees run in one descending sweep
+    if (hi - lo + 1 < kSerialBelow) {
+      for (int j = hi; j >= lo; --j) backward_column(j, x);
+      return;
+    }
+    tbb::task_group tasks;
+    int small_hi = -1;  // a run of adjacent small subtrees, swept as one task
+    auto flush_small = [&](int small_lo) {
+      if (small_hi >= small_lo)
+        tasks.run([this, small_lo, small_hi, &x] {
+          for (int j = small_hi; j >= small_lo; --j) backward_column(j, x);
+        });
+      small_hi = -1;
+    };
+    for (int root = hi; root >= lo; root = first_descendant[root] - 1) {
+      if (root - first_descendant[root] + 1 < kSerialBelow) {
+        if (small_hi < 0) small_hi = root;
+        continue;
+      }
+      flush_small(root + 1);
+      tasks.run([this, root, &x] {
+        int j = root;  // down the chain of only children, then the children in parallel
+        for (; j > first_descendant[j] && first_descendant[j - 1] == first_descendant[j]; --j) backward_column(j, x);
+        backward_column(j, x);
+        if (j > first_descendant[j]) backward_forest(first_descendant[j], j - 1, x);
+      });
+    }
+    flush_small(lo);
+    tasks.wait();
   }
 
   // The factor positions that G^-1 e touches for e nonzero at factor position p: its
@@ -306,7 +370,24 @@ Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pa
     constant[comp] -= c * xb;
     has_pair[comp] = 1;
   }
-  field = solve(r);
+  if (s.factor && s.postordered) {
+    // The forward half from the resistances' solves (one weight per source), then the backward.
+    std::vector<double> weight(s.sources.size(), 0.0);
+    auto add = [&](int vertex, double c) {
+      if (const int pos = s.factor_position(vertex); pos >= 0)
+        weight[std::lower_bound(s.sources.begin(), s.sources.end(), pos) - s.sources.begin()] += c;
+    };
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const VertexPair& p = pairs[i];
+      if (p.foreground == p.background) continue;
+      const double c = p.mu / (resistance[i] * mu_sum);
+      add(p.foreground, c), add(p.background, -c);
+    }
+    const std::vector<double>& x = s.backward_from_sources(weight);
+    for (int v = 0; v < s.n; ++v) field[v] = s.reduced[v] >= 0 ? x[s.position[s.reduced[v]]] : 0.0;
+  } else {
+    field = solve(r);
+  }
   for (int v = 0; v < s.n; ++v) {
     const int comp = s.component[v];
     field[v] = has_pair[comp] ? field[v] + constant[comp] : 0.0;
