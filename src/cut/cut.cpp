@@ -1,6 +1,7 @@
 #include "icutter/cut.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
@@ -109,13 +110,27 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   const double t = N / 2.0;
   const double spacing = options.sample_spacing > 0 ? options.sample_spacing : geometry.mean_edge_length;
   // The segment's vertex with the largest field value: the fallback region holds it.
-  int peak = -1, segment_face_count = 0;
-  for (int f = 0; f < mesh.face_count(); ++f)
-    if (segment_faces[f]) {
-      ++segment_face_count;
-      for (int k = 0; k < 3; ++k)
-        if (peak < 0 || field[mesh.F(f, k)] > field[peak]) peak = mesh.F(f, k);
-    }
+  // In parallel chunks; the join keeps the left chunk's vertex on ties (the first in face order).
+  struct Peak {
+    int vertex = -1, faces = 0;
+  };
+  const Peak found = tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, mesh.face_count(), 16384), Peak{},
+      [&](const tbb::blocked_range<int>& r, Peak x) {
+        for (int f = r.begin(); f < r.end(); ++f)
+          if (segment_faces[f]) {
+            ++x.faces;
+            for (int k = 0; k < 3; ++k)
+              if (x.vertex < 0 || field[mesh.F(f, k)] > field[x.vertex]) x.vertex = mesh.F(f, k);
+          }
+        return x;
+      },
+      [&](Peak a, const Peak& b) {
+        if (b.vertex >= 0 && (a.vertex < 0 || field[b.vertex] > field[a.vertex])) a.vertex = b.vertex;
+        a.faces += b.faces;
+        return a;
+      });
+  const int peak = found.vertex, segment_face_count = found.faces;
   // One sweep over all N values; queries: each pair's T_f and T_b, then the peak.
   std::vector<double> values(N);
   const auto [lo, hi] = isovalue_range(mesh, geometry, field, segment_faces, options);
@@ -192,15 +207,22 @@ void fill_region_faces(const Mesh& mesh, const EdgeTopology& topology, const Eig
   auto above = [&](int f) {
     return field[mesh.F(f, 0)] >= value || field[mesh.F(f, 1)] >= value || field[mesh.F(f, 2)] >= value;
   };
-  int above_count = 0;
-  for (int f = 0; f < mesh.face_count(); ++f) above_count += segment_faces[f] && above(f);
-  if (above_count != region.face_count) {
+  // Chunks in parallel, each listing its faces, then joined in order.
+  constexpr int kChunk = 65536;
+  const int nf = mesh.face_count(), chunks = (nf + kChunk - 1) / kChunk;
+  std::vector<std::vector<int>> listed(chunks);
+  tbb::parallel_for(0, chunks, [&](int c) {
+    for (int f = c * kChunk; f < std::min(nf, (c + 1) * kChunk); ++f)
+      if (segment_faces[f] && above(f)) listed[c].push_back(f);
+  });
+  std::size_t above_count = 0;
+  for (const std::vector<int>& l : listed) above_count += l.size();
+  if (above_count != static_cast<std::size_t>(region.face_count)) {
     region.faces = superlevel_region_faces(mesh, topology, field, value, segment_faces, region.first_face);
     return;
   }
   region.faces.reserve(above_count);
-  for (int f = 0; f < mesh.face_count(); ++f)
-    if (segment_faces[f] && above(f)) region.faces.push_back(f);
+  for (const std::vector<int>& l : listed) region.faces.insert(region.faces.end(), l.begin(), l.end());
 }
 
 bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen::VectorXd& field,
