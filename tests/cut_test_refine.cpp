@@ -53,7 +53,7 @@ TEST(Refine, AConvexRidgeDoesNotDrawTheCut) {
   // cheaper than the flat, and the stroke at x = -0.1 decides.
   Sheet s([](double x, double) { return -0.5 * std::abs(x - 0.3); });
   RefineCosts costs;
-  for (int j = 0; j <= 20; ++j) costs.stroke_points.push_back({-0.1, -1 + 0.1 * j, -0.2});
+  for (int j = 0; j <= 20; ++j) costs.stroke_lines.push_back({{-0.1, -1 + 0.1 * j, -0.2}});
   costs.stroke_radius = 0.1;
   costs.stroke_pull = 0.8;
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(-0.1));
@@ -66,15 +66,31 @@ TEST(Refine, AConvexRidgeDoesNotDrawTheCut) {
 TEST(Refine, TheStrokePullsTheCutOnAFlatSheet) {
   Sheet s(nullptr);
   RefineCosts costs;
-  for (int j = 0; j <= 20; ++j) costs.stroke_points.push_back({0.4, -1 + 0.1 * j, 0});
+  for (int j = 0; j <= 20; ++j) costs.stroke_lines.push_back({{0.4, -1 + 0.1 * j, 0}});
   costs.stroke_radius = 0.1;
   costs.stroke_pull = 0.8;
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.4));
-  // Non-finite stroke points are ignored, and points far beyond int cells are no overflow.
-  costs.stroke_points.assign(3, Eigen::Vector3d::Constant(std::nan("")));
-  costs.stroke_points.push_back(Eigen::Vector3d::Constant(1e12));
-  costs.stroke_points.push_back(Eigen::Vector3d::Constant(-1e300));
+  // Non-finite stroke points are ignored (with the segments they end), and points far
+  // beyond int cells are no overflow.
+  costs.stroke_lines.assign(3, {Eigen::Vector3d::Constant(std::nan(""))});
+  costs.stroke_lines.push_back({Eigen::Vector3d::Constant(1e12), Eigen::Vector3d::Constant(-1e300)});
+  costs.stroke_lines.push_back({{0.4, -1, 0}, Eigen::Vector3d::Constant(std::nan("")), {0.4, 1, 0}});
   EXPECT_NO_THROW(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs));
+}
+
+// Stop 12: the pull follows the stroke between its samples. The first cut (x = 0.1) lies in
+// a shallow valley; two samples at x = 0.4 on the sheet's ends (y = -1 and 1) as lone points
+// pull only there, and the valley keeps the cut; as one line they draw it onto x = 0.4.
+TEST(Refine, AStrokeLinePullsBetweenItsSamples) {
+  Sheet s([](double x, double) { return 0.02 * std::abs(x - 0.1); });
+  RefineCosts costs;
+  costs.stroke_radius = 0.1;
+  costs.stroke_pull = 0.97;
+  const std::vector<Eigen::Vector3d> samples = {{0.4, -1, 0.006}, {0.4, 1, 0.006}};
+  for (const Eigen::Vector3d& p : samples) costs.stroke_lines.push_back({p});
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.part);
+  costs.stroke_lines = {samples};
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.4));
 }
 
 TEST(Refine, TiesKeepTheFirstCutOnAFlatSheetAndFlipAlike) {

@@ -73,11 +73,16 @@ struct CutOptions {
   // (refine_part), anywhere within refine_band isoline spacings of field value on either
   // side of it; the cut then runs along mesh edges. 0: the isoline itself is the cut (the
   // paper's). [choice]
-  double refine_band = 3;
+  double refine_band = 5;
   double refine_convex = 0;            // RefineCosts::convex_weight
   double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
+  // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
+  // their vertices lie closer than this x the same distance (a jump over a gap or a
+  // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
+  // pull, weak between samples a pull radius or more apart). [choice]
+  double refine_stroke_gap = 0.5;
 };
 
 struct IsolineCandidate {
@@ -133,9 +138,11 @@ struct RefineCosts {
   // d = eta (1 - cos of the dihedral angle), eta 1 where the edge is concave and this where
   // it is convex (Katz and Tal 2003 take 0.1 to 0.2).
   double convex_weight = 0;
-  // Cutting at distance r from the nearest stroke point costs a factor 1 - stroke_pull
-  // exp(-r^2 / stroke_radius^2) less: the stroke follows the wanted cut. 0: no pull.
-  std::vector<Eigen::Vector3d> stroke_points;
+  // Cutting at distance r from the nearest stroke line costs a factor 1 - stroke_pull
+  // exp(-r^2 / stroke_radius^2) less: the stroke follows the wanted cut. 0: no pull. Each
+  // line is a polyline on the surface; a line of one point is that point. Non-finite
+  // points are skipped with the segments they end.
+  std::vector<std::vector<Eigen::Vector3d>> stroke_lines;
   double stroke_radius = 0;
   double stroke_pull = 0;  // in [0, 1]
   // Only faces within this distance of the first cut may move (0: the whole band): the

@@ -75,19 +75,20 @@ class FlowArcs {
   std::vector<int> degree_;
 };
 
-// exp(-d^2 / radius^2), d the distance to the nearest stroke point, from a hash grid of
-// cells 3 radius wide (farther points add less than exp(-9)). Each cell lists the points of
-// itself and its 26 neighbours, so that a query looks up one cell.
+// exp(-d^2 / radius^2), d the distance to the nearest stroke line (a lone point is a line of
+// one point), from a hash grid of cells 3 radius wide (farther lines add less than exp(-9)).
+// Each cell lists the segments that pass within one cell of it, so that a query looks up one.
 class StrokeGrid {
  public:
-  StrokeGrid(const std::vector<Eigen::Vector3d>& points, double radius) : radius_(radius) {
+  StrokeGrid(const std::vector<std::vector<Eigen::Vector3d>>& lines, double radius) : radius_(radius) {
     if (!(radius > 0)) return;
-    for (const Eigen::Vector3d& p : points)
-      if (p.allFinite()) {
-        const Eigen::Vector3i c = cell(p);
-        for (int i = -1; i <= 1; ++i)
-          for (int j = -1; j <= 1; ++j)
-            for (int k = -1; k <= 1; ++k) cells_[key(c + Eigen::Vector3i(i, j, k))].push_back(p);
+    for (const std::vector<Eigen::Vector3d>& line : lines)
+      for (std::size_t i = 0; i < line.size(); ++i) {
+        const Eigen::Vector3d& a = line[i];
+        const Eigen::Vector3d& b = i + 1 < line.size() ? line[i + 1] : line[i];
+        if (!a.allFinite() || !b.allFinite()) continue;
+        if (i + 1 == line.size() && line.size() > 1) break;  // the last point ends the last segment
+        add_segment(a, b);
       }
   }
   double nearness(const Eigen::Vector3d& x) const {
@@ -95,11 +96,39 @@ class StrokeGrid {
     const auto it = cells_.find(key(cell(x)));
     if (it == cells_.end()) return 0;
     double best = std::numeric_limits<double>::infinity();
-    for (const Eigen::Vector3d& p : it->second) best = std::min(best, (p - x).squaredNorm());
+    for (int s : it->second) {
+      const Eigen::Vector3d& a = segments_[s].first;
+      const Eigen::Vector3d ab = segments_[s].second - a;
+      const double length2 = ab.squaredNorm();
+      const double t = length2 > 0 ? std::clamp((x - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+      best = std::min(best, (a + t * ab - x).squaredNorm());
+    }
     return std::exp(-best / (radius_ * radius_));
   }
 
  private:
+  // Every cell within one cell of the segment, in pieces at most a cell long (a few cells
+  // each). A segment longer than kMaxPieces cells (no stroke's: its samples are pixels apart)
+  // is its two ends alone.
+  void add_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    constexpr int kMaxPieces = 256;
+    const double cells = (b - a).norm() / (3 * radius_);
+    if (!(cells <= kMaxPieces)) {
+      add_piece(a, a), add_piece(b, b);
+      return;
+    }
+    const int pieces = std::max(1, static_cast<int>(std::ceil(cells)));
+    for (int k = 0; k < pieces; ++k)
+      add_piece(a + (b - a) * (double(k) / pieces), a + (b - a) * (double(k + 1) / pieces));
+  }
+  void add_piece(const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    const int s = static_cast<int>(segments_.size());
+    segments_.emplace_back(p, q);
+    const Eigen::Vector3i lo = cell(p.cwiseMin(q)), hi = cell(p.cwiseMax(q));
+    for (int i = lo.x() - 1; i <= hi.x() + 1; ++i)
+      for (int j = lo.y() - 1; j <= hi.y() + 1; ++j)
+        for (int l = lo.z() - 1; l <= hi.z() + 1; ++l) cells_[key(Eigen::Vector3i(i, j, l))].push_back(s);
+  }
   // Clamped so that far or huge coordinates (1e7 at a millimetre radius) stay in int range.
   Eigen::Vector3i cell(const Eigen::Vector3d& p) const {
     return (p / (3 * radius_)).array().floor().cwiseMax(-1e6).cwiseMin(1e6).cast<int>();
@@ -109,7 +138,8 @@ class StrokeGrid {
            (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) | (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
   }
   double radius_;
-  std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> segments_;
+  std::unordered_map<std::uint64_t, std::vector<int>> cells_;
 };
 
 // The unit normal of triangle f, turned to the side of its vertices' normals (which the
@@ -137,7 +167,7 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
                               std::vector<int>* moved_faces) {
   const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
-  const StrokeGrid stroke(costs.stroke_points, costs.stroke_radius);
+  const StrokeGrid stroke(costs.stroke_lines, costs.stroke_radius);
   const EdgeTopology& topology = geometry.topology;
   const int nf = mesh.face_count();
   auto value = [&](int f) { return (field[mesh.F(f, 0)] + field[mesh.F(f, 1)] + field[mesh.F(f, 2)]) / 3; };

@@ -83,10 +83,17 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.concavity = ConcavityRule::MinCurvature; });
     add("isoline-cut", "[choice] the chosen isoline is the cut, not moved to the creases near it (the paper's)",
         [](EvalMethod& x) { x.cut.refine_band = 0; });
-    add("refine-band-1", "[choice] the cut moves within one isoline spacing, not three",
+    add("refine-band-1", "[choice] the cut moves within one isoline spacing, not five",
         [](EvalMethod& x) { x.cut.refine_band = 1; });
-    add("refine-band-2", "[choice] the cut moves within two isoline spacings, not three",
+    add("refine-band-2", "[choice] the cut moves within two isoline spacings, not five",
         [](EvalMethod& x) { x.cut.refine_band = 2; });
+    add("refine-band-3", "[choice] the cut moves within three isoline spacings, not five (stop 11's)",
+        [](EvalMethod& x) { x.cut.refine_band = 3; });
+    add("refine-stroke-points",
+        "[choice] the pull is toward the used samples' points, not the stroke's lines (stop 11's)",
+        [](EvalMethod& x) { x.cut.refine_stroke_gap = 0; });
+    add("refine-stop11", "stop 11's refined cut: band 3, the pull toward the used samples' points",
+        [](EvalMethod& x) { x.cut.refine_band = 3, x.cut.refine_stroke_gap = 0; });
     add("refine-no-stroke-pull", "[choice] the moved cut is not drawn to the stroke",
         [](EvalMethod& x) { x.cut.refine_stroke_pull = 0; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
