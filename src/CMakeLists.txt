@@ -20,7 +20,7 @@ icutter_stage(io DEPS icutter_mesh CGAL::CGAL)
 icutter_stage(geometry DEPS icutter_mesh TBB::tbb)
 icutter_stage(field DEPS icutter_mesh CHOLMOD::CHOLMOD TBB::tbb)
 icutter_stage(stroke DEPS icutter_geometry icutter_field embree nlohmann_json::nlohmann_json)
-icutter_stage(cut DEPS icutter_geometry Boost::headers)
+icutter_stage(cut DEPS icutter_geometry Boost::headers TBB::tbb)
 icutter_stage(session DEPS icutter_io icutter_stroke icutter_cut icutter_field icutter_geometry nlohmann_json::nlohmann_json)
 icutter_stage(eval DEPS icutter_session TBB::tbb PNG::PNG)
 

@@ -9,6 +9,8 @@
 // Boost's max-flow trips GCC 12's -Wmaybe-uninitialized inside its own iterators.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <tbb/parallel_for.h>
+
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/range/iterator_range.hpp>
@@ -219,13 +221,24 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
     int f, g;  // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
     double length, d, near;
   };
-  std::vector<Link> links;
-  double d_sum = 0;
-  for (int f : free_faces) {
+  // Two parallel passes over the free faces: how many links each has, then the links in
+  // place (the order and so the sums are those of one serial pass).
+  const int free_count = static_cast<int>(free_faces.size());
+  auto counts_as_link = [&](int f, int g) { return node[g] < 0 || g > f; };  // each free pair once
+  std::vector<int> link_start(free_count + 1, 0);
+  tbb::parallel_for(0, free_count, [&](int i) {
+    const int f = free_faces[i];
+    for_each_neighbour(f, [&](int g, int) { link_start[i + 1] += counts_as_link(f, g); });
+  });
+  for (int i = 0; i < free_count; ++i) link_start[i + 1] += link_start[i];
+  std::vector<Link> links(link_start[free_count]);
+  tbb::parallel_for(0, free_count, [&](int i) {
+    const int f = free_faces[i];
     const Eigen::Vector3d nf_ = face_normal(mesh, geometry, f);
     const Eigen::Vector3d cf = centroid(f);
+    int slot = link_start[i];
     for_each_neighbour(f, [&](int g, int e) {
-      if (node[g] >= 0 && g < f) return;  // each free pair once
+      if (!counts_as_link(f, g)) return;
       const Eigen::Vector3d ng = face_normal(mesh, geometry, g);
       const bool concave = (centroid(g) - cf).dot(nf_) > 0;
       const double d = (concave ? 1.0 : convex_weight) * (1 - std::clamp(nf_.dot(ng), -1.0, 1.0));
@@ -233,10 +246,11 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
       const double length = (a - b).norm();
       const double near = stroke_pull > 0 ? stroke.nearness((a + b) / 2) : 0;
       const double off = half_width > 0 ? std::min(1.0, std::abs((value(f) + value(g)) / 2 - middle) / half_width) : 0;
-      links.push_back({f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d, near});
-      d_sum += d;
+      links[slot++] = {f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d, near};
     });
-  }
+  });
+  double d_sum = 0;
+  for (const Link& l : links) d_sum += l.d;
   const double d_mean = links.empty() ? 0 : d_sum / links.size();
 
   // Each connected group of free faces moves only when it touches fixed faces of both
