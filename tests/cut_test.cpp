@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "icutter/geometry.h"
 #include "icutter/isoline.h"
 #include "icutter/shapes.h"
 #include "icutter/split.h"
@@ -186,6 +187,39 @@ TEST(Candidates, CentrednessAndConcavenessFollowTheFormulas) {
   for (const auto& c : candidates) EXPECT_DOUBLE_EQ(c.concaveness, 1.0);
   const int chosen = choose_isoline(candidates);
   EXPECT_TRUE(chosen == 7 || chosen == 8);
+}
+
+// Stop 12: the peak vertex and the chosen region's faces come from parallel chunks (16,384
+// and 65,536 faces). On a sheet of 79,202 faces, half masked out, with a field that has two
+// hills (so that some values have two regions): each region's scanned faces equal the walk's,
+// and with no pair the fallback region is the one holding the highest vertex.
+TEST(Candidates, ChunkedScansGiveTheSerialAnswersOnALargeMesh) {
+  const Mesh mesh = grid_surface(200, 2.0, nullptr);
+  const MeshGeometry g = compute_geometry(mesh);
+  ASSERT_GT(mesh.face_count(), 65536);  // two chunks of the faces scan, five of the peak
+  Eigen::VectorXd f(mesh.vertex_count());
+  int peak = 0;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const double x = mesh.V(v, 0), y = mesh.V(v, 1);
+    f[v] = std::exp(-8 * ((x - 0.5) * (x - 0.5) + y * y)) + 0.9 * std::exp(-8 * ((x + 0.5) * (x + 0.5) + y * y));
+    if (f[v] > f[peak]) peak = v;
+  }
+  std::vector<char> mask(mesh.face_count(), 0);
+  for (int t = 0; t < mesh.face_count(); ++t) mask[t] = t % 2 == 0 || t > mesh.face_count() / 3;
+  auto candidates = isoline_candidates(mesh, g, f, mask, {}, CutOptions{});
+  int filled = 0;
+  for (IsolineCandidate& c : candidates) {
+    if (c.region.first_face < 0) continue;
+    fill_region_faces(mesh, g.topology, f, mask, c);
+    EXPECT_EQ(c.region.faces, superlevel_region_faces(mesh, g.topology, f, c.value, mask, c.region.first_face));
+    EXPECT_EQ(static_cast<int>(c.region.faces.size()), c.region.face_count);
+    bool holds_peak = false;
+    for (int t : c.region.faces)
+      for (int k = 0; k < 3; ++k) holds_peak |= mesh.F(t, k) == peak;
+    EXPECT_TRUE(holds_peak) << "value " << c.value;  // no votes: the peak's region
+    ++filled;
+  }
+  EXPECT_GT(filled, 10);
 }
 
 // Pairs straddling the equator and the stroke along it: the isolines near the equator run

@@ -74,8 +74,11 @@ TEST(Refine, TheStrokePullsTheCutOnAFlatSheet) {
   // beyond int cells are no overflow.
   costs.stroke_lines.assign(3, {Eigen::Vector3d::Constant(std::nan(""))});
   costs.stroke_lines.push_back({Eigen::Vector3d::Constant(1e12), Eigen::Vector3d::Constant(-1e300)});
-  costs.stroke_lines.push_back({{0.4, -1, 0}, Eigen::Vector3d::Constant(std::nan("")), {0.4, 1, 0}});
-  EXPECT_NO_THROW(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs));
+  costs.stroke_lines.push_back({{5, -1, 0}, Eigen::Vector3d::Constant(std::nan("")), {5, 1, 0}});
+  // None of them is near the sheet: the cut is the one without a stroke (a NaN in the
+  // costs would give another).
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs),
+            refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, RefineCosts{}));
 }
 
 // Stop 12: the pull follows the stroke between its samples. The first cut (x = 0.1) lies in

@@ -163,6 +163,29 @@ TEST(HarmonicSolver, ParallelBackwardSolveGivesThePerPairField) {
   EXPECT_EQ((solver.averaged_field(pairs) - fast).lpNorm<Eigen::Infinity>(), 0.0);
 }
 
+// A comb: a path of 60,000 vertices with a tail of 6 hanging from every 40th. Its
+// elimination tree has long chains whose nodes have one large child and small siblings
+// (the backward solve walks down the large child and hands the tails off, without
+// recursing at every tooth).
+TEST(HarmonicSolver, CombTreeGivesThePerPairField) {
+  const int spine = 60000, every = 40, tail = 6;
+  std::vector<std::tuple<int, int, double>> edges = chain(0, spine, 1.0);
+  int next = spine;
+  for (int v = 0; v < spine; v += every) {
+    edges.emplace_back(v, next, 0.5);
+    const auto t = chain(next, tail, 2.0);
+    edges.insert(edges.end(), t.begin(), t.end());
+    next += tail;
+  }
+  auto L = graph_laplacian(next, edges);
+  HarmonicSolver solver(L);
+  EXPECT_EQ(solver.component_count(), 1);
+  const std::vector<VertexPair> pairs = {{10, 59990, 1.0}, {spine + 5, 30000, 2.0}, {next - 1, 12345, 0.5}};
+  const Eigen::VectorXd fast = solver.averaged_field(pairs);
+  const Eigen::VectorXd slow = per_pair_field(L, pairs);
+  EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-9);
+}
+
 TEST(HarmonicSolver, NoPairsGiveZeroField) {
   auto L = graph_laplacian(5, chain(0, 5, 1.0));
   HarmonicSolver solver(L);

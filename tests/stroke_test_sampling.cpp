@@ -24,6 +24,34 @@ struct Valley {
   double pixel_of_x(double x) const { return camera.project({x, 0, 0.4 * std::sqrt(x * x + 0.003)})->x(); }
 };
 
+// Stop 12: the stroke's lines on the surface for the refined cut's pull.
+TEST(StrokeSurfaceLines, BreakAtMissesStrokesAndJumps) {
+  Mesh mesh;
+  mesh.V.resize(6, 3);
+  mesh.V << 0, 0, 0, 0.1, 0, 0, 0.2, 0, 0, 5, 0, 0, 5.1, 0, 0, 0.3, 0, 0;
+  auto sample = [](int stroke, int vertex) {
+    StrokeSample s;
+    s.stroke = stroke, s.vertex = vertex;
+    return s;
+  };
+  // 0 1 | miss | 2 | jump | 3 4 | next stroke | 5 | a vertex out of range | 5
+  const std::vector<StrokeSample> samples = {sample(0, 0), sample(0, 1), sample(0, -1), sample(0, 2), sample(0, 3),
+                                             sample(0, 4), sample(1, 5), sample(1, 99), sample(1, 5)};
+  const auto lines = stroke_surface_lines(mesh, samples, 0.5);
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[0].size(), 2u);
+  EXPECT_EQ(lines[1].size(), 1u);
+  EXPECT_EQ(lines[2].size(), 2u);
+  EXPECT_DOUBLE_EQ(lines[2][1].x(), 5.1);
+  EXPECT_EQ(lines[3].size(), 1u);
+  EXPECT_DOUBLE_EQ(lines[3][0].x(), 0.3);
+  EXPECT_EQ(lines[4].size(), 1u);
+  // No gap allowed: every hit alone; no samples: no lines.
+  EXPECT_EQ(stroke_surface_lines(mesh, samples, 0).size(), 7u);
+  EXPECT_EQ(stroke_surface_lines(mesh, samples, std::nan("")).size(), 7u);
+  EXPECT_TRUE(stroke_surface_lines(mesh, {}, 1).empty());
+}
+
 TEST(Sampling, ResamplesEveryFivePixels) {
   auto points = resample_polyline({{0, 0}, {12, 0}, {12, 13}}, 5);
   ASSERT_EQ(points.size(), 6u);  // arc length 25: 0, 5, 10, 15, 20, 25

@@ -141,7 +141,9 @@ struct RefineCosts {
   // Cutting at distance r from the nearest stroke line costs a factor 1 - stroke_pull
   // exp(-r^2 / stroke_radius^2) less: the stroke follows the wanted cut. 0: no pull. Each
   // line is a polyline on the surface; a line of one point is that point. Non-finite
-  // points are skipped with the segments they end.
+  // points are skipped with the segments they end; a segment longer than 768
+  // stroke_radius (256 grid cells: no stroke's, whose samples are pixels apart) counts as
+  // its two ends.
   std::vector<std::vector<Eigen::Vector3d>> stroke_lines;
   double stroke_radius = 0;
   double stroke_pull = 0;  // in [0, 1]

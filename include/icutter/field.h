@@ -3,7 +3,9 @@
 //   - FieldMethod::Fast: one precomputed factorization of the grounded Laplacian; a
 //     stroke costs sparse forward solves from the pairs' vertices (one blocked pass),
 //     whose weighted sum is the forward half of the field, then one backward solve over
-//     the whole factor (sibling subtrees of the elimination tree in parallel).
+//     the whole factor (sibling subtrees of the elimination tree in parallel). That is
+//     when CHOLMOD's factor is postordered (its default); else one full CHOLMOD solve.
+//     A solver's const methods share its workspace: one call at a time per solver.
 //   - FieldMethod::PerPair: the paper's way, one Dirichlet solve per pair (slow; checks).
 //   - FieldMethod::Naive: one Dirichlet solve with every T_f = 1 and every T_b = 0.
 // Fields are 0 on connected components that hold no pair.

@@ -113,10 +113,6 @@ class CutSession {
   const Segment& segment(int label);
   // CutOptions::refine_band; stroke_vertices: the used samples' vertices (T_i).
   void refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const;
-  // The stroke lines of the refined cut's pull (CutOptions::refine_stroke_gap).
-  std::vector<std::vector<Eigen::Vector3d>> stroke_lines(const CutResult& result,
-                                                         const std::vector<int>& stroke_vertices,
-                                                         double pair_distance) const;
 
   Mesh mesh_;
   SessionOptions options_;

@@ -8,6 +8,7 @@
 
 #include "icutter/camera.h"
 #include "icutter/field.h"
+#include "icutter/mesh.h"
 #include "icutter/raycast.h"
 
 namespace icutter {
@@ -75,6 +76,15 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
 
 // The pairs of the used samples.
 std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples);
+
+// The strokes on the surface: polylines through the vertices T_i of consecutive samples
+// whose rays hit (used for a pair or not), in sample order. A miss, the next stroke, or a
+// step longer than max_gap (a jump over a silhouette) starts a new line; a line may be one
+// point. Samples with a vertex outside the mesh are treated as misses. No lines for no
+// samples; max_gap <= 0 or NaN: every hit is its own line.
+std::vector<std::vector<Eigen::Vector3d>> stroke_surface_lines(const Mesh& mesh,
+                                                               const std::vector<StrokeSample>& samples,
+                                                               double max_gap);
 
 // Drops the used pairs with a vertex outside `vertex_allowed` (#V), with that reason.
 void restrict_pairs(std::vector<StrokeSample>& samples, const std::vector<char>& vertex_allowed,

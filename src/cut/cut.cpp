@@ -110,7 +110,8 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   const double t = N / 2.0;
   const double spacing = options.sample_spacing > 0 ? options.sample_spacing : geometry.mean_edge_length;
   // The segment's vertex with the largest field value: the fallback region holds it.
-  // In parallel chunks; the join keeps the left chunk's vertex on ties (the first in face order).
+  // In parallel chunks; the join keeps the left chunk's vertex on ties (the first in face
+  // order), as one serial pass would (for finite fields: a NaN compares false either way).
   struct Peak {
     int vertex = -1, faces = 0;
   };

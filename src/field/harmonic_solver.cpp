@@ -1,4 +1,5 @@
 // The fast averaged field (ALGORITHM.md, "The fast way to the same numbers").
+#include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
 #include <algorithm>
@@ -148,7 +149,8 @@ struct HarmonicSolver::Impl {
       for (int r = range_lo[k]; r < range_hi[k]; ++r) sum += weight[r] * yk[r - range_lo[k]];
       x[union_nodes[k]] = sum;
     }
-    backward_forest(0, kept - 1, x);
+    // Isolated: a thread waiting here takes no unrelated work (another model's, in eval).
+    tbb::this_task_arena::isolate([&] { backward_forest(0, kept - 1, x); });
     return x;
   }
 
@@ -162,13 +164,9 @@ struct HarmonicSolver::Impl {
 
   // The backward solve over the whole subtrees that make up positions lo..hi (postorder:
   // the last is a root, its subtree first_descendant[hi]..hi, and so on leftwards). Sibling
-  // subtrees share no rows, so the large ones run in parallel once their parent is done.
+  // subtrees share no rows, so they run in parallel once their parent is done: runs of
+  // small ones as one sweep each, large ones as tasks (backward_subtree).
   void backward_forest(int lo, int hi, std::vector<double>& x) const {
-    constexpr int kSerialBelow = 20000;  // nodes; smaller subtrees run in one descending sweep
-    if (hi - lo + 1 < kSerialBelow) {
-      for (int j = hi; j >= lo; --j) backward_column(j, x);
-      return;
-    }
     tbb::task_group tasks;
     int small_hi = -1;  // a run of adjacent small subtrees, swept as one task
     auto flush_small = [&](int small_lo) {
@@ -179,20 +177,46 @@ struct HarmonicSolver::Impl {
       small_hi = -1;
     };
     for (int root = hi; root >= lo; root = first_descendant[root] - 1) {
-      if (root - first_descendant[root] + 1 < kSerialBelow) {
+      if (!is_large(root)) {
         if (small_hi < 0) small_hi = root;
         continue;
       }
       flush_small(root + 1);
-      tasks.run([this, root, &x] {
-        int j = root;  // down the chain of only children, then the children in parallel
-        for (; j > first_descendant[j] && first_descendant[j - 1] == first_descendant[j]; --j) backward_column(j, x);
-        backward_column(j, x);
-        if (j > first_descendant[j]) backward_forest(first_descendant[j], j - 1, x);
-      });
+      tasks.run([this, root, &x] { backward_subtree(root, x); });
     }
     flush_small(lo);
     tasks.wait();
+  }
+
+  static constexpr int kSerialBelow = 20000;  // nodes; smaller subtrees run in one sweep
+  bool is_large(int root) const { return root - first_descendant[root] + 1 >= kSerialBelow; }
+
+  // The subtree of `root`, down its chain of only children (and of only large children, the
+  // small siblings handed off as one forest), so that recursion happens only where two or
+  // more large subtrees branch: at most #columns / kSerialBelow levels deep.
+  void backward_subtree(int root, std::vector<double>& x) const {
+    tbb::task_group side;  // the small siblings along the way
+    for (int j = root;;) {
+      backward_column(j, x);
+      if (j == first_descendant[j]) break;  // a leaf
+      int large = -1, large_count = 0;
+      for (int child = j - 1; child >= first_descendant[j]; child = first_descendant[child] - 1)
+        if (is_large(child)) large = child, ++large_count;
+      if (large_count == 0 || large_count > 1) {
+        if (large_count == 0)
+          for (int k = j - 1; k >= first_descendant[j]; --k) backward_column(k, x);
+        else
+          backward_forest(first_descendant[j], j - 1, x);
+        break;
+      }
+      // One large child: its small siblings (before and after it) run beside it.
+      if (large < j - 1) side.run([this, from = large + 1, to = j - 1, &x] { backward_forest(from, to, x); });
+      if (first_descendant[j] < first_descendant[large])
+        side.run(
+            [this, from = first_descendant[j], to = first_descendant[large] - 1, &x] { backward_forest(from, to, x); });
+      j = large;
+    }
+    side.wait();
   }
 
   // The factor positions that G^-1 e touches for e nonzero at factor position p: its
@@ -341,14 +365,14 @@ Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pa
   Eigen::VectorXd field = Eigen::VectorXd::Zero(s.n);
   if (mu_sum <= 0) return field;
   // r = sum_i c_i (e_f - e_b), c_i = mu_i / (R_i sum mu); constant per component.
-  Eigen::VectorXd r = Eigen::VectorXd::Zero(s.n);
   std::vector<double> constant(s.component_count, 0.0);
   std::vector<char> has_pair(s.component_count, 0);
   for (const VertexPair& p : pairs)
     if (p.foreground != p.background && s.component[p.foreground] != s.component[p.background])
       throw Error(Status::NumericalFailure, "a foreground/background pair spans two components");
+  const bool from_sources = s.factor && s.postordered;
   std::vector<double> resistance, background_value;
-  if (s.factor && s.postordered) {
+  if (from_sources) {
     s.resistances(pairs, resistance, background_value);
   } else {
     for (const VertexPair& p : pairs) {
@@ -358,6 +382,18 @@ Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pa
       background_value.push_back(xb);
     }
   }
+  // From the resistances' forward solves: r's weight per source (the forward half is their
+  // weighted sum), then only the backward solve. Else CHOLMOD's full solve of r.
+  std::vector<double> weight(from_sources ? s.sources.size() : 0, 0.0);
+  Eigen::VectorXd r;
+  if (!from_sources) r = Eigen::VectorXd::Zero(s.n);
+  auto add = [&](int vertex, double c) {
+    if (!from_sources) {
+      r[vertex] += c;
+    } else if (const int pos = s.factor_position(vertex); pos >= 0) {
+      weight[std::lower_bound(s.sources.begin(), s.sources.end(), pos) - s.sources.begin()] += c;
+    }
+  };
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const VertexPair& p = pairs[i];
     if (p.foreground == p.background) continue;
@@ -365,24 +401,11 @@ Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pa
     const double R = resistance[i], xb = background_value[i];
     if (!(R > 0) || !std::isfinite(R)) throw Error(Status::NumericalFailure, "a pair has no effective resistance");
     const double c = p.mu / (R * mu_sum);
-    r[p.foreground] += c;
-    r[p.background] -= c;
+    add(p.foreground, c), add(p.background, -c);
     constant[comp] -= c * xb;
     has_pair[comp] = 1;
   }
-  if (s.factor && s.postordered) {
-    // The forward half from the resistances' solves (one weight per source), then the backward.
-    std::vector<double> weight(s.sources.size(), 0.0);
-    auto add = [&](int vertex, double c) {
-      if (const int pos = s.factor_position(vertex); pos >= 0)
-        weight[std::lower_bound(s.sources.begin(), s.sources.end(), pos) - s.sources.begin()] += c;
-    };
-    for (std::size_t i = 0; i < pairs.size(); ++i) {
-      const VertexPair& p = pairs[i];
-      if (p.foreground == p.background) continue;
-      const double c = p.mu / (resistance[i] * mu_sum);
-      add(p.foreground, c), add(p.background, -c);
-    }
+  if (from_sources) {
     const std::vector<double>& x = s.backward_from_sources(weight);
     for (int v = 0; v < s.n; ++v) field[v] = s.reduced[v] >= 0 ? x[s.position[s.reduced[v]]] : 0.0;
   } else {

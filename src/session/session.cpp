@@ -253,7 +253,11 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
   costs.convex_weight = options.refine_convex;
   costs.stroke_pull = options.refine_stroke_pull;
   const double pair_distance = median_pair_distance(mesh_, result.pairs);
-  costs.stroke_lines = stroke_lines(result, stroke_vertices, pair_distance);
+  // The pull's stroke: its lines on the surface, or (gap 0, stop 11's) the used samples' points.
+  if (options.refine_stroke_gap > 0)
+    costs.stroke_lines = stroke_surface_lines(mesh_, result.samples, options.refine_stroke_gap * pair_distance);
+  else
+    for (int v : stroke_vertices) costs.stroke_lines.push_back({mesh_.V.row(v).transpose()});
   costs.stroke_radius = options.refine_stroke_radius * pair_distance;
   costs.max_distance = options.refine_reach * pair_distance;
   // The faces of the first cut: those on the edges its isoline crosses.
@@ -275,37 +279,6 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
     if (refined[f]) result.part_triangles.push_back(f), result.part_area += geometry_.face_area[f];
   moved.insert(moved.end(), near_cut.begin(), near_cut.end());
   result.cut = part_cut_lines(mesh_, geometry_.topology, seg.faces, refined, &moved);
-}
-
-std::vector<std::vector<Eigen::Vector3d>> CutSession::stroke_lines(const CutResult& result,
-                                                                   const std::vector<int>& stroke_vertices,
-                                                                   double pair_distance) const {
-  std::vector<std::vector<Eigen::Vector3d>> lines;
-  const double gap = options_.cut.refine_stroke_gap * pair_distance;
-  if (!(gap > 0)) {
-    for (int v : stroke_vertices) lines.push_back({mesh_.V.row(v).transpose()});
-    return lines;
-  }
-  // Every sample whose ray hit the mesh counts, used for a pair or not: its T_i is on the
-  // stroke either way. A miss, another stroke or a jump ends the line.
-  std::vector<Eigen::Vector3d> line;
-  int line_stroke = -1;
-  auto end_line = [&] {
-    if (!line.empty()) lines.push_back(std::move(line));
-    line.clear();
-  };
-  for (const StrokeSample& s : result.samples) {
-    if (s.vertex < 0) {
-      end_line();
-      continue;
-    }
-    const Eigen::Vector3d p = mesh_.V.row(s.vertex).transpose();
-    if (!line.empty() && (s.stroke != line_stroke || (p - line.back()).norm() > gap)) end_line();
-    line.push_back(p);
-    line_stroke = s.stroke;
-  }
-  end_line();
-  return lines;
 }
 
 int CutSession::apply(const CutResult& result) {

@@ -147,4 +147,28 @@ void restrict_pairs(std::vector<StrokeSample>& samples, const std::vector<char>&
     }
 }
 
+std::vector<std::vector<Eigen::Vector3d>> stroke_surface_lines(const Mesh& mesh,
+                                                               const std::vector<StrokeSample>& samples,
+                                                               double max_gap) {
+  std::vector<std::vector<Eigen::Vector3d>> lines;
+  std::vector<Eigen::Vector3d> line;
+  int line_stroke = -1;
+  auto end_line = [&] {
+    if (!line.empty()) lines.push_back(std::move(line));
+    line.clear();
+  };
+  for (const StrokeSample& s : samples) {
+    if (s.vertex < 0 || s.vertex >= mesh.vertex_count()) {
+      end_line();
+      continue;
+    }
+    const Eigen::Vector3d p = mesh.V.row(s.vertex).transpose();
+    if (!line.empty() && (s.stroke != line_stroke || !((p - line.back()).norm() <= max_gap))) end_line();
+    line.push_back(p);
+    line_stroke = s.stroke;
+  }
+  end_line();
+  return lines;
+}
+
 }  // namespace icutter
