@@ -11,9 +11,8 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <tbb/parallel_for.h>
 
+#include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
-#include <boost/graph/compressed_sparse_row_graph.hpp>
-#include <boost/range/iterator_range.hpp>
 #pragma GCC diagnostic pop
 #include <vector>
 
@@ -23,59 +22,24 @@ namespace icutter {
 
 namespace {
 
-// The flow network as compressed rows (flat arrays: the max-flow runs 2-3 times faster than on
-// an adjacency_list, whose edge properties are list nodes).
-struct NodeData;
-struct ArcData;
-using FlowGraph = boost::compressed_sparse_row_graph<boost::directedS, NodeData, ArcData>;
+using Traits = boost::adjacency_list_traits<boost::vecS, boost::vecS, boost::directedS>;
 struct NodeData {
   boost::default_color_type color{};
   long distance = 0;
-  boost::graph_traits<FlowGraph>::edge_descriptor predecessor;
+  Traits::edge_descriptor predecessor;
 };
 struct ArcData {
   double capacity = 0, residual = 0;
-  boost::graph_traits<FlowGraph>::edge_descriptor reverse;
+  Traits::edge_descriptor reverse;
 };
+using FlowGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, NodeData, ArcData>;
 
-// Arcs collected as pairs with capacities both ways, then laid out by source node.
-class FlowArcs {
- public:
-  explicit FlowArcs(int nodes) : degree_(nodes + 1, 0) {}
-  // a -> b with `forward` and b -> a with `backward`, each the other's reverse.
-  void add_pair(int a, int b, double forward, double backward) {
-    pairs_.push_back({a, b, forward, backward});
-    ++degree_[a + 1], ++degree_[b + 1];
-  }
-  FlowGraph build() const {
-    const int n = static_cast<int>(degree_.size()) - 1;
-    std::vector<int> next(degree_);
-    for (int v = 0; v < n; ++v) next[v + 1] += next[v];
-    const std::size_t m = 2 * pairs_.size();
-    std::vector<std::pair<int, int>> ends(m);
-    std::vector<ArcData> data(m);
-    std::vector<std::size_t> reverse(m);
-    for (const Pair& p : pairs_) {
-      const int ab = next[p.a]++, ba = next[p.b]++;
-      ends[ab] = {p.a, p.b}, ends[ba] = {p.b, p.a};
-      data[ab].capacity = p.forward, data[ba].capacity = p.backward;
-      reverse[ab] = ba, reverse[ba] = ab;
-    }
-    FlowGraph g(boost::edges_are_sorted, ends.begin(), ends.end(), data.begin(), n);
-    std::vector<boost::graph_traits<FlowGraph>::edge_descriptor> by_index(m);
-    for (const auto e : boost::make_iterator_range(boost::edges(g))) by_index[boost::get(boost::edge_index, g, e)] = e;
-    for (std::size_t k = 0; k < m; ++k) g[by_index[k]].reverse = by_index[reverse[k]];
-    return g;
-  }
-
- private:
-  struct Pair {
-    int a, b;
-    double forward, backward;
-  };
-  std::vector<Pair> pairs_;
-  std::vector<int> degree_;
-};
+// a -> b with `forward` and b -> a with `backward`, each the other's reverse.
+void add_arc_pair(FlowGraph& g, int a, int b, double forward, double backward) {
+  const auto ab = boost::add_edge(a, b, g).first, ba = boost::add_edge(b, a, g).first;
+  g[ab].capacity = forward, g[ba].capacity = backward;
+  g[ab].reverse = ba, g[ba].reverse = ab;
+}
 
 // exp(-d^2 / radius^2), d the distance to the nearest stroke line (a lone point is a line of
 // one point), from a hash grid of cells 3 radius wide (farther lines add less than exp(-9)).
@@ -273,17 +237,16 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   if (!any_moves) return part;
 
   const int source = n, sink = n + 1;  // source: the part's side
-  FlowArcs arcs(n + 2);
+  FlowGraph g(n + 2);
   for (const Link& l : links) {
     const double capacity = (1 - stroke_pull * l.near) * l.length / (1 + (d_mean > 0 ? l.d / d_mean : 0));
     if (l.g >= 0)
-      arcs.add_pair(node[l.f], node[l.g], capacity, capacity);
+      add_arc_pair(g, node[l.f], node[l.g], capacity, capacity);
     else if (l.g == -1)
-      arcs.add_pair(source, node[l.f], capacity, 0);
+      add_arc_pair(g, source, node[l.f], capacity, 0);
     else
-      arcs.add_pair(node[l.f], sink, capacity, 0);
+      add_arc_pair(g, node[l.f], sink, capacity, 0);
   }
-  FlowGraph g = arcs.build();
   boost::boykov_kolmogorov_max_flow(g, boost::get(&ArcData::capacity, g), boost::get(&ArcData::residual, g),
                                     boost::get(&ArcData::reverse, g), boost::get(&NodeData::predecessor, g),
                                     boost::get(&NodeData::color, g), boost::get(&NodeData::distance, g),
