@@ -48,14 +48,11 @@ class StrokeGrid {
  public:
   StrokeGrid(const std::vector<std::vector<Eigen::Vector3d>>& lines, double radius) : radius_(radius) {
     if (!(radius > 0)) return;
-    for (const std::vector<Eigen::Vector3d>& line : lines)
-      for (std::size_t i = 0; i < line.size(); ++i) {
-        const Eigen::Vector3d& a = line[i];
-        const Eigen::Vector3d& b = i + 1 < line.size() ? line[i + 1] : line[i];
-        if (!a.allFinite() || !b.allFinite()) continue;
-        if (i + 1 == line.size() && line.size() > 1) break;  // the last point ends the last segment
-        add_segment(a, b);
-      }
+    for (const std::vector<Eigen::Vector3d>& line : lines) {
+      if (line.size() == 1 && line[0].allFinite()) add_piece(line[0], line[0]);
+      for (std::size_t i = 0; i + 1 < line.size(); ++i)
+        if (line[i].allFinite() && line[i + 1].allFinite()) add_segment(line[i], line[i + 1]);
+    }
   }
   double nearness(const Eigen::Vector3d& x) const {
     if (cells_.empty() || !x.allFinite()) return 0;
@@ -137,7 +134,11 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   const EdgeTopology& topology = geometry.topology;
   const int nf = mesh.face_count();
   auto value = [&](int f) { return (field[mesh.F(f, 0)] + field[mesh.F(f, 1)] + field[mesh.F(f, 2)]) / 3; };
-  auto in_band = [&](int f) { return segment_faces[f] && value(f) > lo && value(f) < hi; };
+  auto in_band = [&](int f) {
+    if (!segment_faces[f]) return false;
+    const double v = value(f);
+    return v > lo && v < hi;
+  };
   // The other segment faces across each edge of f.
   auto for_each_neighbour = [&](int f, auto&& visit) {
     for (int k = 0; k < 3; ++k) {

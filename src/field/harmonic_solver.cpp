@@ -202,11 +202,8 @@ struct HarmonicSolver::Impl {
       int large = -1, large_count = 0;
       for (int child = j - 1; child >= first_descendant[j]; child = first_descendant[child] - 1)
         if (is_large(child)) large = child, ++large_count;
-      if (large_count == 0 || large_count > 1) {
-        if (large_count == 0)
-          for (int k = j - 1; k >= first_descendant[j]; --k) backward_column(k, x);
-        else
-          backward_forest(first_descendant[j], j - 1, x);
+      if (large_count != 1) {  // all small (one sweep) or several large (in parallel)
+        backward_forest(first_descendant[j], j - 1, x);
         break;
       }
       // One large child: its small siblings (before and after it) run beside it.
