@@ -8,7 +8,9 @@
 
 #include "icutter/eval.h"
 #include "icutter/psb.h"
+#include "icutter/raycast.h"
 #include "icutter/render.h"
+#include "icutter/session.h"
 #include "icutter/shapes.h"
 #include "icutter/simulate.h"
 #include "icutter/status.h"
@@ -67,6 +69,89 @@ TEST(SimulatedUser, GroundTruthPartsFollowAreaAndLoopRules) {
   std::vector<char> within(mesh.face_count());
   for (int f = 0; f < mesh.face_count(); ++f) within[f] = labels[f] != 0;
   EXPECT_TRUE(ground_truth_parts(mesh, geometry, labels, 0.0, 1.0, &within).empty());
+}
+
+// A third of a torus is bounded by two loops (a cup's handle is): a part only when the
+// simulated user may take several loops, and then one view with a stroke along each loop
+// cuts it out.
+TEST(SimulatedUser, APartBoundedByTwoLoopsIsCutWithAStrokeAlongEach) {
+  const int nu = 96, nv = 32;
+  const Mesh mesh = torus(1, 0.3, nu, nv);
+  CutSession session(mesh);
+  const MeshGeometry& geometry = session.geometry();
+  std::vector<int> labels(mesh.face_count());
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += mesh.V.row(mesh.F(f, k)).transpose() / 3;
+    const double u = std::atan2(c.y(), c.x());
+    labels[f] = u > 0 && u < 2 * M_PI / 3;
+  }
+  EXPECT_TRUE(ground_truth_parts(mesh, geometry, labels).empty());  // two loops; the rest is 2/3
+  const auto parts = ground_truth_parts(mesh, geometry, labels, 0.02, 0.45, nullptr, 2);
+  ASSERT_EQ(parts.size(), 1u);
+  EXPECT_EQ(parts[0].label, 1);
+  ASSERT_EQ(parts[0].loops.size(), 2u);
+  EXPECT_EQ(parts[0].loops[0].size(), std::size_t(nv));
+
+  StrokeSimulation view;
+  view.offset_px = 3;
+  view.wobble_px = 3;
+  view.seed = 7;
+  const auto strokes = simulate_strokes(mesh, geometry, session.raycaster(), parts[0].loops, view);
+  ASSERT_TRUE(strokes);
+  ASSERT_EQ(strokes->strokes.size(), 2u);
+  EXPECT_GT(strokes->visible_fraction, 0.2);
+  // Each stroke lies over its own loop: its middle point's ray hits within a tube radius of it.
+  for (int l = 0; l < 2; ++l) {
+    const Stroke& s = strokes->strokes[l];
+    const auto hit = session.raycaster().first_hit(strokes->camera.ray(s[s.size() / 2].x(), s[s.size() / 2].y()));
+    ASSERT_TRUE(hit);
+    double nearest = 1e9;
+    for (int v : parts[0].loops[l]) nearest = std::min(nearest, (mesh.V.row(v).transpose() - hit->point).norm());
+    EXPECT_LT(nearest, 0.3) << "stroke " << l;
+  }
+  // A single loop gives simulate_stroke's stroke.
+  const auto one = simulate_stroke(mesh, geometry, session.raycaster(), parts[0].loops[0], view);
+  const auto ones = simulate_strokes(mesh, geometry, session.raycaster(), {parts[0].loops[0]}, view);
+  ASSERT_TRUE(one && ones);
+  EXPECT_EQ(one->stroke, ones->strokes[0]);
+
+  CutRequest request;
+  request.camera = strokes->camera;
+  request.strokes = strokes->strokes;
+  const CutResult result = session.cut(request);
+  int both = 0, either = 0;
+  std::vector<char> part(mesh.face_count(), 0);
+  for (int t : result.part_triangles) part[t] = 1;
+  for (int t = 0; t < mesh.face_count(); ++t) both += part[t] && labels[t], either += part[t] || labels[t];
+  EXPECT_GT(double(both) / either, 0.9);
+}
+
+// A sphere's equator behind a wall around it is hidden from every side view, and seen
+// from 50 degrees above only when steep views are allowed.
+TEST(SimulatedUser, SteepViewsSeeALoopBehindAWall) {
+  const Mesh mesh = merge_meshes(icosphere(1, 4), cylinder(1.5, 1.0, 96, 12, false));
+  const MeshGeometry geometry = compute_geometry(mesh);
+  const RayCaster raycaster(mesh);
+  std::vector<int> equator;  // the sphere's vertices nearest z = 0, in order around
+  std::vector<int> labels(mesh.face_count(), 0);
+  const int sphere_faces = icosphere(1, 4).face_count();
+  for (int f = 0; f < sphere_faces; ++f)
+    labels[f] = mesh.V(mesh.F(f, 0), 2) + mesh.V(mesh.F(f, 1), 2) + mesh.V(mesh.F(f, 2), 2) > 0 ? 1 : 0;
+  for (int f = sphere_faces; f < mesh.face_count(); ++f) labels[f] = 2;
+  std::vector<char> sphere(mesh.face_count(), 0);
+  for (int f = 0; f < sphere_faces; ++f) sphere[f] = 1;
+  const auto parts = ground_truth_parts(mesh, geometry, labels, 0.0, 1.0, &sphere);
+  ASSERT_EQ(parts.size(), 2u);  // both hemispheres within the sphere
+  StrokeSimulation side;
+  EXPECT_FALSE(simulate_stroke(mesh, geometry, raycaster, parts[0].loops[0], side));
+  StrokeSimulation steep = side;
+  steep.steep_views = true;
+  const auto stroke = simulate_stroke(mesh, geometry, raycaster, parts[0].loops[0], steep);
+  ASSERT_TRUE(stroke);
+  EXPECT_GT(stroke->visible_fraction, 0.1);
+  const Eigen::Vector3d eye = stroke->camera.ray(400, 300).origin;
+  EXPECT_GT(std::abs(eye.z()) / eye.norm(), std::sin(40 * M_PI / 180));  // from above or below
 }
 
 TEST(Render, SphereInTheMiddleBackgroundInTheCornerPngRoundTrip) {

@@ -180,7 +180,7 @@ void run_case(CutSession& session, const std::vector<int>& seg, const GroundTrut
   c.samples = static_cast<int>(result.samples.size());
   if (c.iou >= 0.9) return;
 
-  c.truth_length = loop_length(mesh, part.loop);
+  c.truth_length = loop_length(mesh, part.loops[0]);
   c.chosen_length = result.candidates[result.chosen - 1].region.length;
   std::vector<char> on_part(mesh.vertex_count(), 0);
   for (int t = 0; t < mesh.face_count(); ++t)
@@ -226,7 +226,7 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
     const Mesh& mesh = session.mesh();
     ASSERT_EQ(static_cast<int>(seg.size()), mesh.input_face_count) << seg_path;
     for (const GroundTruthPart& part : ground_truth_parts(mesh, session.geometry(), triangle_labels(mesh, seg))) {
-      const auto stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), part.loop);
+      const auto stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), part.loops[0]);
       if (!stroke) {
         ++without_view;
         ++without_view_in[category_of(id)];
@@ -341,7 +341,7 @@ TEST(PsbSession, FastFieldEqualsPerPairFieldOnRealMeshes) {
     for (double max_edge_px : {simulation.max_edge_px, 50.0}) {
       simulation.max_edge_px = max_edge_px;
       for (const GroundTruthPart& part : ground_truth_parts(mesh, session.geometry(), triangle_labels(mesh, seg)))
-        if ((stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), part.loop, simulation))) {
+        if ((stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), part.loops[0], simulation))) {
           label = part.label;
           break;
         }

@@ -3,7 +3,8 @@
 // of the area) gets several roughened strokes drawn along its boundary from a camera that
 // sees it from the side; each stroke is cut as `icutter cut` would (a FORMATS.md cut spec
 // through CutSession) by every method, on the same strokes. A full-segmentation mode
-// rebuilds each human segmentation with one stroke per segment, smallest leaf parts first.
+// rebuilds each human segmentation with one cut per segment, smallest leaf parts first; a
+// segment bounded by several loops (a cup's handle) gets a stroke along each, in one view.
 #pragma once
 
 #include <filesystem>
@@ -90,6 +91,11 @@ struct FullSegmentation {
   int flipped = 0;                   // cuts the user flipped to the other side
   SegmentationScores scores;         // against the segmentation it rebuilds
   double rand_error_all_humans = 0;  // mean 1 - RI against every human segmentation of the model
+  double plan_rand_error = 0;        // 1 - RI if every planned cut were exact: what the plan leaves
+  // Area fractions of the segments the plan leaves uncut (besides the last one left): too
+  // small (under 0.2% of the mesh), bounded by more loops than the plan takes (or open
+  // chains), or with no view of every loop.
+  double left_tiny = 0, left_several_loops = 0, left_without_view = 0;
   double ms = 0;
 };
 
@@ -137,6 +143,7 @@ struct FullSummary {
   int segmentations = 0, planned = 0, made = 0;
   double rand_error = 0, cut_discrepancy = 0, hamming = 0, gce = 0, lce = 0, rand_error_all_humans = 0;
   double human_rand_error = 0;  // human-to-human, mean over the models
+  double plan_rand_error = 0;   // the plan's floor: every planned cut exact
 };
 FullSummary summarize_full(const EvalResults& results);
 
@@ -145,7 +152,7 @@ std::string summary_markdown(const EvalResults& results);
 // "psb: success=S medianIoU=M RIerr=R cases=N failures=F" for the default method.
 std::string summary_line(const EvalResults& results);
 
-// Writes DIR/README.md (the summary, plots, examples), DIR/*.svg plots, DIR/cases.tsv and
+// Writes DIR/README.md (the summary, plots, examples), DIR/*.svg plots, DIR/cases.tsv, DIR/full.tsv and
 // DIR/examples/*.png with their cut files. Throws Error(IoError) when it cannot write.
 void write_report(const EvalResults& results, const EvalOptions& options, const std::filesystem::path& dir);
 

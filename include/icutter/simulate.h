@@ -14,28 +14,32 @@
 
 namespace icutter {
 
-// A ground-truth segment usable as a part: its boundary with the rest is one closed loop
-// that holds every boundary edge, and its area is within the asked fraction of the mesh's.
+// A ground-truth segment usable as a part: its boundary with the rest is closed loops (one
+// unless asked for more) that hold every boundary edge, and its area is within the asked
+// fraction of the mesh's.
 struct GroundTruthPart {
   int label = 0;
   int faces = 0;  // triangles of the segment
   double area_fraction = 0;
-  std::vector<int> loop;
+  std::vector<std::vector<int>> loops;  // its boundary against the rest, most vertices first
 };
 
 // The parts of a per-triangle segmentation (#F labels, 0..k-1). within (#F, optional): only
 // segments inside that region, with their boundary against the rest of it, and area
-// fractions of its area. Segments in label order.
+// fractions of its area. max_loops: the most boundary loops a part may have. Segments in
+// label order.
 std::vector<GroundTruthPart> ground_truth_parts(const Mesh& mesh, const MeshGeometry& geometry,
                                                 const std::vector<int>& triangle_labels,
                                                 double min_area_fraction = 0.02, double max_area_fraction = 0.45,
-                                                const std::vector<char>* within = nullptr);
+                                                const std::vector<char>* within = nullptr, int max_loops = 1);
 
 struct StrokeSimulation {
   int width = 800, height = 600;
   double fov_y_deg = 40;
   double fill = 0.45;       // the loop's extent as a fraction of the image height
   double max_edge_px = 12;  // zoom no closer than mean mesh edges of this many pixels
+  // When no view within 25 degrees of the loop's plane shows it, try 50 and 75 degrees.
+  bool steep_views = false;
   // Roughening, all 0 for a clean stroke along the visible boundary.
   unsigned seed = 0;
   double offset_px = 0;   // a constant shift off the boundary, across the stroke
@@ -60,5 +64,19 @@ Stroke roughen_stroke(Stroke stroke, const StrokeSimulation& options);
 std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
                                                const RayCaster& raycaster, const std::vector<int>& loop,
                                                const StrokeSimulation& options = {});
+
+struct SimulatedStrokes {
+  Camera camera;
+  std::vector<Stroke> strokes;  // one per loop, in the loops' order
+  double visible_fraction = 0;  // the least of the loops' visible fractions
+};
+
+// One view and a stroke along the longest visible arc of every loop in it (a part bounded
+// by several loops, such as a cup's handle, cut with one stroke at each end), stroke l
+// roughened with seed + l. The view is chosen as simulate_stroke's, among those that show
+// every loop, and for one loop gives simulate_stroke's stroke. nullopt when no view does.
+std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeometry& geometry,
+                                                 const RayCaster& raycaster, const std::vector<std::vector<int>>& loops,
+                                                 const StrokeSimulation& options = {});
 
 }  // namespace icutter

@@ -162,16 +162,25 @@ Stroke variant_stroke(const Stroke& clean, const EvalOptions& o, int model, int 
   return roughen_stroke(clean, r);
 }
 
-// The simulated user's full segmentation: one stroke per segment, the smallest segment
-// whose boundary with what is left is one loop first, never the largest that is left.
-std::vector<std::pair<int, CutSpec>> plan_full_segmentation(const CutSession& session, const std::vector<int>& labels,
-                                                            const StrokeSimulation& view) {
+// The simulated user's full segmentation: one cut per segment, never of the largest that is
+// left. The smallest segment whose boundary with what is left is one loop goes first (one
+// stroke); when there is none, the smallest bounded by up to kMaxLoops loops (one stroke
+// along each, drawn in one view: a cup's handle, a chair's leg held by rungs).
+constexpr int kMaxLoops = 4;
+
+struct FullPlan {
+  std::vector<std::pair<int, CutSpec>> steps;  // segment label, its strokes
+  // Area fractions of the segments left uncut, other than the last one left, by why.
+  double tiny = 0, several_loops = 0, without_view = 0;
+};
+
+FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int>& labels,
+                                const StrokeSimulation& view) {
   const Mesh& mesh = session.mesh();
   const MeshGeometry& geometry = session.geometry();
   std::vector<char> remaining(mesh.face_count(), 1);
   const double total = geometry.face_area.sum();
-  std::vector<std::pair<int, CutSpec>> plan;
-  std::vector<char> tried_without_view;
+  FullPlan plan;
   for (;;) {
     std::map<int, double> area;
     for (int t = 0; t < mesh.face_count(); ++t)
@@ -180,24 +189,41 @@ std::vector<std::pair<int, CutSpec>> plan_full_segmentation(const CutSession& se
     int largest = area.begin()->first;
     for (const auto& [l, a] : area)
       if (a > area[largest]) largest = l;
-    std::vector<GroundTruthPart> parts = ground_truth_parts(mesh, geometry, labels, 0.0, 1.0, &remaining);
-    std::sort(parts.begin(), parts.end(),
-              [](const GroundTruthPart& a, const GroundTruthPart& b) { return a.area_fraction < b.area_fraction; });
+    std::vector<GroundTruthPart> parts = ground_truth_parts(mesh, geometry, labels, 0.0, 1.0, &remaining, kMaxLoops);
+    std::sort(parts.begin(), parts.end(), [](const GroundTruthPart& a, const GroundTruthPart& b) {
+      const bool a_one = a.loops.size() == 1, b_one = b.loops.size() == 1;
+      return a_one != b_one ? a_one : a.area_fraction < b.area_fraction;
+    });
+    std::map<int, char> why;  // 't'iny, 'v'iew; the others have too many loops
     bool cut = false;
     for (const GroundTruthPart& part : parts) {
-      if (part.label == largest || area[part.label] < 0.002 * total) continue;
-      auto stroke = simulate_stroke(mesh, geometry, session.raycaster(), part.loop, view);
-      if (!stroke) continue;
+      if (part.label == largest) continue;
+      if (area[part.label] < 0.002 * total) {
+        why[part.label] = 't';
+        continue;
+      }
+      auto strokes = simulate_strokes(mesh, geometry, session.raycaster(), part.loops, view);
+      if (!strokes) {
+        why[part.label] = 'v';
+        continue;
+      }
       CutSpec spec;
-      spec.camera = stroke->camera;
-      spec.strokes = {stroke->stroke};
-      plan.emplace_back(part.label, spec);
+      spec.camera = strokes->camera;
+      spec.strokes = std::move(strokes->strokes);
+      plan.steps.emplace_back(part.label, spec);
       for (int t = 0; t < mesh.face_count(); ++t)
         if (labels[t] == part.label) remaining[t] = 0;
       cut = true;
       break;
     }
-    if (!cut) break;
+    if (cut) continue;
+    for (const auto& [label, a] : area) {
+      if (label == largest) continue;
+      const auto it = why.find(label);
+      const char reason = it != why.end() ? it->second : a < 0.002 * total ? 't' : 'l';
+      (reason == 't' ? plan.tiny : reason == 'v' ? plan.without_view : plan.several_loops) += a / total;
+    }
+    break;
   }
   return plan;
 }
@@ -208,10 +234,23 @@ FullSegmentation run_full_segmentation(CutSession& session, const EvalMethod& me
   FullSegmentation full;
   const Mesh& mesh = session.mesh();
   full.segments = 1 + *std::max_element(labels.begin(), labels.end());
-  const auto plan = plan_full_segmentation(session, labels, view);
-  full.planned = static_cast<int>(plan.size());
+  StrokeSimulation steep = view;
+  steep.steep_views = true;
+  const FullPlan plan = plan_full_segmentation(session, labels, steep);
+  full.planned = static_cast<int>(plan.steps.size());
+  full.left_tiny = plan.tiny;
+  full.left_several_loops = plan.several_loops;
+  full.left_without_view = plan.without_view;
+  {
+    // Every planned segment exact, everything else one region.
+    std::vector<int> exact(labels.size(), -1);
+    for (const auto& step : plan.steps)
+      for (std::size_t t = 0; t < labels.size(); ++t)
+        if (labels[t] == step.first) exact[t] = step.first;
+    full.plan_rand_error = rand_index_error(exact, labels);
+  }
   session.reset();
-  for (const auto& [label, spec] : plan) {
+  for (const auto& [label, spec] : plan.steps) {
     std::vector<char> truth(mesh.face_count());
     for (int t = 0; t < mesh.face_count(); ++t) truth[t] = labels[t] == label;
     try {
@@ -276,7 +315,7 @@ UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vec
     const std::vector<int>& labels = humans[k];
     for (const GroundTruthPart& part : ground_truth_parts(mesh, geometry, labels)) {
       auto t = std::chrono::steady_clock::now();
-      const auto clean = simulate_stroke(mesh, geometry, main.raycaster(), part.loop, view);
+      const auto clean = simulate_stroke(mesh, geometry, main.raycaster(), part.loops[0], view);
       out.info.simulate_ms += ms_since(t);
       if (!clean) {
         ++out.without_view;

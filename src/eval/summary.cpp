@@ -86,7 +86,7 @@ std::vector<MethodSummary> summarize(const EvalResults& results) {
 
 FullSummary summarize_full(const EvalResults& results) {
   FullSummary f;
-  std::vector<double> ri, cd, hd, gce, lce, all;
+  std::vector<double> ri, cd, hd, gce, lce, all, plan;
   for (const FullSegmentation& s : results.full) {
     ++f.segmentations;
     f.planned += s.planned;
@@ -97,7 +97,9 @@ FullSummary summarize_full(const EvalResults& results) {
     gce.push_back(s.scores.consistency.global);
     lce.push_back(s.scores.consistency.local);
     all.push_back(s.rand_error_all_humans);
+    plan.push_back(s.plan_rand_error);
   }
+  f.plan_rand_error = finite_mean(plan);
   f.rand_error = finite_mean(ri);
   f.cut_discrepancy = finite_mean(cd);
   f.hamming = finite_mean(hd);
@@ -145,14 +147,17 @@ std::string summary_markdown(const EvalResults& results) {
   }
   if (!results.full.empty()) {
     const FullSummary f = summarize_full(results);
-    out << "\nFull segmentation (" << results.methods[0] << ", one stroke per segment, " << f.segmentations
+    out << "\nFull segmentation (" << results.methods[0]
+        << ", one cut per segment, a stroke along each of its boundary loops, " << f.segmentations
         << " human segmentations, " << f.made << " of " << f.planned << " planned cuts made):\n\n"
         << "| | 1-RI | CD | Hamming | GCE | LCE |\n|---|---|---|---|---|---|\n"
         << "| rebuilt vs the segmentation it follows | " << fixed(f.rand_error, 4) << " | "
         << fixed(f.cut_discrepancy, 3) << " | " << fixed(f.hamming, 4) << " | " << fixed(f.gce, 4) << " | "
         << fixed(f.lce, 4) << " |\n"
         << "| rebuilt vs every human of the model | " << fixed(f.rand_error_all_humans, 4) << " | | | | |\n"
-        << "| human vs human (mean over the models) | " << fixed(f.human_rand_error, 4) << " | | | | |\n";
+        << "| human vs human (mean over the models) | " << fixed(f.human_rand_error, 4) << " | | | | |\n"
+        << "| the plan's floor: every planned cut exact, the rest one region | " << fixed(f.plan_rand_error, 4)
+        << " | | | | |\n";
   }
   return out.str();
 }

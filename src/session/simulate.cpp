@@ -13,7 +13,8 @@ namespace icutter {
 
 std::vector<GroundTruthPart> ground_truth_parts(const Mesh& mesh, const MeshGeometry& geometry,
                                                 const std::vector<int>& triangle_labels, double min_area_fraction,
-                                                double max_area_fraction, const std::vector<char>* within) {
+                                                double max_area_fraction, const std::vector<char>* within,
+                                                int max_loops) {
   std::vector<GroundTruthPart> parts;
   const int nf = mesh.face_count();
   if (static_cast<int>(triangle_labels.size()) != nf) return parts;
@@ -31,13 +32,15 @@ std::vector<GroundTruthPart> ground_truth_parts(const Mesh& mesh, const MeshGeom
     const double fraction = total_area > 0 ? area / total_area : 0;
     if (faces == 0 || fraction < min_area_fraction || fraction > max_area_fraction) continue;
     auto loops = part_boundary_loops(mesh, geometry.topology, mask, within);
-    if (loops.size() != 1) continue;
-    // Every edge between the part and the rest must be on that loop (no open chains left out).
+    if (loops.empty() || static_cast<int>(loops.size()) > max_loops) continue;
+    // Every edge between the part and the rest must be on those loops (no open chains left out).
     part_edge_face_counts(mesh, geometry.topology, mask, within, in_part, outside);
-    int boundary_edges = 0;
+    std::size_t boundary_edges = 0, loop_edges = 0;
     for (std::size_t e = 0; e < in_part.size(); ++e) boundary_edges += in_part[e] > 0 && outside[e] > 0;
-    if (boundary_edges != static_cast<int>(loops[0].size())) continue;
-    parts.push_back(GroundTruthPart{label, faces, fraction, std::move(loops[0])});
+    for (const auto& loop : loops) loop_edges += loop.size();
+    if (boundary_edges != loop_edges) continue;
+    std::stable_sort(loops.begin(), loops.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+    parts.push_back(GroundTruthPart{label, faces, fraction, std::move(loops)});
   }
   return parts;
 }
@@ -88,79 +91,117 @@ std::pair<int, int> longest_run(const std::vector<char>& visible) {
 
 }  // namespace
 
+std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeometry& geometry,
+                                                 const RayCaster& raycaster, const std::vector<std::vector<int>>& loops,
+                                                 const StrokeSimulation& options) {
+  if (loops.empty()) return std::nullopt;
+  for (const auto& loop : loops)
+    if (loop.size() < 3) return std::nullopt;
+  // The loops' points, and each loop's points smoothed as a hand draws: a moving average
+  // over the loop's zig-zag of mesh edges.
+  std::vector<std::vector<Eigen::Vector3d>> points(loops.size()), smooth(loops.size());
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int total = 0;
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    const int n = static_cast<int>(loops[l].size());
+    points[l].resize(n);
+    for (int k = 0; k < n; ++k) centre += points[l][k] = mesh.V.row(loops[l][k]).transpose();
+    total += n;
+    smooth[l].resize(n);
+    const int half = std::min(3, (n - 1) / 2);
+    for (int k = 0; k < n; ++k) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int d = -half; d <= half; ++d) sum += points[l][((k + d) % n + n) % n];
+      smooth[l][k] = sum / (2 * half + 1);
+    }
+  }
+  centre /= total;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double radius = 0;
+  for (const auto& loop : points)
+    for (const auto& p : loop)
+      cov += (p - centre) * (p - centre).transpose(), radius = std::max(radius, (p - centre).norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // one loop's plane normal
+  const Eigen::Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
+  const double tolerance = 2.5 * geometry.mean_edge_length;
+
+  std::optional<SimulatedStrokes> best;
+  int best_visible = 0;
+  // From the side first (near the loops' plane, as a person looks at a neck); only when no
+  // side view shows every loop, from steeper above and below.
+  const std::vector<std::vector<int>> elevation_rounds =
+      options.steep_views ? std::vector<std::vector<int>>{{0, 25, -25}, {50, -50, 75, -75}}
+                          : std::vector<std::vector<int>>{{0, 25, -25}};
+  for (std::size_t round = 0; round < elevation_rounds.size() && !best; ++round)
+    for (double fill : {options.fill, options.fill / 2}) {
+      // Close enough that the loops fill the view, but not so close that mesh edges grow
+      // past max_edge_px: the sampling window (25 to 50 px) must span several edges.
+      const double tan_half = std::tan(options.fov_y_deg * M_PI / 360.0);
+      const double distance = std::max(
+          radius / tan_half / fill, geometry.mean_edge_length * options.height / (2 * tan_half * options.max_edge_px));
+      for (int elevation : elevation_rounds[round]) {
+        for (int step = 0; step < 12; ++step) {
+          const double angle = step * M_PI / 6;
+          const double el = elevation * M_PI / 180;
+          const Eigen::Vector3d dir =
+              (std::cos(el) * (std::cos(angle) * u + std::sin(angle) * v) + std::sin(el) * axis).normalized();
+          const Eigen::Vector3d eye = centre + distance * dir;
+          // A camera inside the mesh sees the back of a face first: no view.
+          if (auto hit = raycaster.first_hit({eye, -dir})) {
+            const Eigen::Vector3d a = mesh.V.row(mesh.F(hit->face, 0)), b = mesh.V.row(mesh.F(hit->face, 1)),
+                                  c = mesh.V.row(mesh.F(hit->face, 2));
+            if ((b - a).cross(c - a).dot(-dir) > 0) continue;
+          }
+          Camera camera = Camera::look_at(options.width, options.height, eye, centre, axis, options.fov_y_deg);
+          // Every loop needs a visible arc of 4 points and 30 px; the view showing the most
+          // loop points wins.
+          SimulatedStrokes view{camera, {}, 1};
+          int visible_points = 0;
+          for (std::size_t l = 0; l < loops.size() && view.strokes.size() == l; ++l) {
+            const int n = static_cast<int>(loops[l].size());
+            std::vector<char> visible(n, 0);
+            std::vector<Eigen::Vector2d> pixels(n);
+            for (int k = 0; k < n; ++k) {
+              auto px = camera.project(smooth[l][k]);
+              if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
+              pixels[k] = *px;
+              auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
+              visible[k] = hit && (hit->point - points[l][k]).norm() < tolerance;
+            }
+            auto [start, length] = longest_run(visible);
+            if (length < 4) break;
+            Stroke stroke;
+            for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
+            double pixel_length = 0;
+            for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
+            if (pixel_length < 30) break;
+            view.strokes.push_back(std::move(stroke));
+            view.visible_fraction = std::min(view.visible_fraction, double(length) / n);
+            visible_points += length;
+          }
+          if (view.strokes.size() != loops.size() || visible_points <= best_visible) continue;
+          best_visible = visible_points;
+          best = std::move(view);
+        }
+      }
+      if (best) break;
+    }
+  if (!best) return best;
+  for (std::size_t l = 0; l < best->strokes.size(); ++l) {
+    StrokeSimulation rough = options;
+    rough.seed = options.seed + static_cast<unsigned>(l);  // each stroke its own wobble
+    best->strokes[l] = roughen_stroke(std::move(best->strokes[l]), rough);
+  }
+  return best;
+}
+
 std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
                                                const RayCaster& raycaster, const std::vector<int>& loop,
                                                const StrokeSimulation& options) {
-  if (loop.size() < 3) return std::nullopt;
-  const int n = static_cast<int>(loop.size());
-  std::vector<Eigen::Vector3d> points(n);
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (int k = 0; k < n; ++k) centre += points[k] = mesh.V.row(loop[k]).transpose();
-  centre /= n;
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  double radius = 0;
-  for (const auto& p : points)
-    cov += (p - centre) * (p - centre).transpose(), radius = std::max(radius, (p - centre).norm());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // the loop's plane normal
-  const Eigen::Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
-  const double tolerance = 2.5 * geometry.mean_edge_length;
-  // A hand draws smoothly: a moving average over the loop's zig-zag of mesh edges.
-  std::vector<Eigen::Vector3d> smooth(n);
-  const int half = std::min(3, (n - 1) / 2);
-  for (int k = 0; k < n; ++k) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int d = -half; d <= half; ++d) sum += points[((k + d) % n + n) % n];
-    smooth[k] = sum / (2 * half + 1);
-  }
-
-  std::optional<SimulatedStroke> best;
-  int best_visible = 0;
-  for (double fill : {options.fill, options.fill / 2}) {
-    // Close enough that the loop fills the view, but not so close that mesh edges grow
-    // past max_edge_px: the sampling window (25 to 50 px) must span several edges.
-    const double tan_half = std::tan(options.fov_y_deg * M_PI / 360.0);
-    const double distance = std::max(radius / tan_half / fill,
-                                     geometry.mean_edge_length * options.height / (2 * tan_half * options.max_edge_px));
-    for (int elevation : {0, 25, -25}) {
-      for (int step = 0; step < 12; ++step) {
-        const double angle = step * M_PI / 6;
-        const double el = elevation * M_PI / 180;
-        const Eigen::Vector3d dir =
-            (std::cos(el) * (std::cos(angle) * u + std::sin(angle) * v) + std::sin(el) * axis).normalized();
-        const Eigen::Vector3d eye = centre + distance * dir;
-        // A camera inside the mesh sees the back of a face first: no view.
-        if (auto hit = raycaster.first_hit({eye, -dir})) {
-          const Eigen::Vector3d a = mesh.V.row(mesh.F(hit->face, 0)), b = mesh.V.row(mesh.F(hit->face, 1)),
-                                c = mesh.V.row(mesh.F(hit->face, 2));
-          if ((b - a).cross(c - a).dot(-dir) > 0) continue;
-        }
-        Camera camera = Camera::look_at(options.width, options.height, eye, centre, axis, options.fov_y_deg);
-        std::vector<char> visible(n, 0);
-        std::vector<Eigen::Vector2d> pixels(n);
-        for (int k = 0; k < n; ++k) {
-          auto px = camera.project(smooth[k]);
-          if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
-          pixels[k] = *px;
-          auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
-          visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
-        }
-        auto [start, length] = longest_run(visible);
-        if (length <= best_visible || length < 4) continue;
-        Stroke stroke;
-        for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
-        double pixel_length = 0;
-        for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
-        if (pixel_length < 30) continue;
-        best_visible = length;
-        best = SimulatedStroke{camera, stroke, double(length) / n};
-      }
-    }
-    if (best) break;
-  }
-  if (!best) return best;
-  best->stroke = roughen_stroke(std::move(best->stroke), options);
-  return best;
+  auto views = simulate_strokes(mesh, geometry, raycaster, {loop}, options);
+  if (!views) return std::nullopt;
+  return SimulatedStroke{views->camera, std::move(views->strokes[0]), views->visible_fraction};
 }
 
 }  // namespace icutter
