@@ -1,8 +1,10 @@
 // The simulated user, the PSB folder, the renderer and `run_eval` end to end.
 #include <gtest/gtest.h>
 #include <png.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <fstream>
 #include <regex>
 #include <set>
 
@@ -236,7 +238,26 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
     EXPECT_LT(f.planned, f.segments);
     EXPECT_GE(f.scores.rand_index_error, 0);
     EXPECT_LE(f.scores.rand_index_error, 1);
+    // The plan's floor is what exact cuts of the planned segments would leave: no worse than
+    // planning nothing, and 0 when every segment but the last one left is planned.
+    EXPECT_GE(f.plan_rand_error, 0);
+    EXPECT_LE(f.plan_rand_error, f.scores.rand_index_error + 0.05);
+    if (f.planned == f.segments - 1) EXPECT_EQ(f.plan_rand_error, 0);
+    EXPECT_GE(f.left_tiny + f.left_several_loops + f.left_without_view, 0);
+    EXPECT_LE(f.left_tiny + f.left_several_loops + f.left_without_view, 1);
   }
+  // Octopus legs are one-loop parts: on the whole, the rebuilt segmentations are near people's.
+  EXPECT_LT(summarize_full(a).rand_error, 0.1) << summary_markdown(a);
+  const auto dir = std::filesystem::temp_directory_path() / ("icutter_eval_full_" + std::to_string(::getpid()));
+  write_report(a, options, dir);
+  std::ifstream tsv(dir / "full.tsv");
+  std::string header;
+  std::getline(tsv, header);
+  EXPECT_NE(header.find("plan_rand_error"), std::string::npos) << header;
+  int lines = 0;
+  for (std::string line; std::getline(tsv, line);) ++lines;
+  EXPECT_EQ(lines, static_cast<int>(a.full.size()));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
