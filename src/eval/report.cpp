@@ -278,7 +278,7 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
        << ": " << c.category << " " << c.model << ", segmentation " << c.human << ", segment " << c.label
        << ", variant " << c.variant << "\n\nIoU " << fixed(o.iou, 3)
        << (o.error.empty() ? ", isoline " + std::to_string(o.chosen) : ", " + o.error) << "; area "
-       << fixed(100 * c.area_fraction, 1) << "% of the mesh; other methods:";
+       << fixed(100 * c.area_fraction, 1) << "% of the mesh" << (results.methods.size() > 1 ? "; other methods:" : "");
     for (std::size_t m = 1; m < results.methods.size(); ++m)
       md << " " << results.methods[m] << " " << fixed(c.outcomes[m].iou, 3)
          << (m + 1 < results.methods.size() ? "," : "");

@@ -158,6 +158,33 @@ std::string summary_markdown(const EvalResults& results) {
         << "| human vs human (mean over the models) | " << fixed(f.human_rand_error, 4) << " | | | | |\n"
         << "| the plan's floor: every planned cut exact, the rest one region | " << fixed(f.plan_rand_error, 4)
         << " | | | | |\n";
+    // Per category: where the rebuilt segmentations fall short of people, and why.
+    struct Category {
+      int count = 0, planned = 0, segments = 0;
+      double rand_error = 0, plan = 0, loops = 0, view = 0, humans = 0;
+      int models_with_humans = 0;
+    };
+    std::map<std::string, Category> by;
+    for (const FullSegmentation& s : results.full) {
+      Category& c = by[s.category];
+      ++c.count, c.planned += s.planned, c.segments += s.segments;
+      c.rand_error += s.scores.rand_index_error, c.plan += s.plan_rand_error;
+      c.loops += s.left_several_loops, c.view += s.left_without_view;
+    }
+    for (const ModelInfo& m : results.models)
+      if (m.humans > 1 && by.count(m.category))
+        by[m.category].humans += m.human_rand_error, ++by[m.category].models_with_humans;
+    out << "\nPer category (means over the segmentations; uncut: area left uncut, other than the last "
+           "segment left, for too many boundary loops or open chains / for no view):\n\n"
+           "| category | segmentations | segments | cuts planned | 1-RI rebuilt | plan's floor | human vs human | "
+           "uncut: loops | uncut: no view |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& [name, c] : by) {
+      const double n = std::max(1, c.count);
+      out << "| " << name << " | " << c.count << " | " << fixed(c.segments / n, 1) << " | " << fixed(c.planned / n, 1)
+          << " | " << fixed(c.rand_error / n, 4) << " | " << fixed(c.plan / n, 4) << " | "
+          << (c.models_with_humans ? fixed(c.humans / c.models_with_humans, 4) : std::string("-")) << " | "
+          << fixed(100 * c.loops / n, 1) << "% | " << fixed(100 * c.view / n, 1) << "% |\n";
+    }
   }
   return out.str();
 }
