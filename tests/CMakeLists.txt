@@ -17,6 +17,8 @@ endfunction()
 foreach(stage mesh io geometry field stroke cut session eval serve)
   icutter_test(${stage})
 endforeach()
+# The eval tests also reach the stage's private helpers (the full-segmentation plan).
+target_include_directories(eval_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # The command line as scripts use it.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:icutter_cli>)

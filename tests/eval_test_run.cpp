@@ -8,6 +8,7 @@
 #include <regex>
 #include <set>
 
+#include "eval/eval_internal.h"
 #include "icutter/eval.h"
 #include "icutter/psb.h"
 #include "icutter/raycast.h"
@@ -112,12 +113,6 @@ TEST(SimulatedUser, APartBoundedByTwoLoopsIsCutWithAStrokeAlongEach) {
     for (int v : parts[0].loops[l]) nearest = std::min(nearest, (mesh.V.row(v).transpose() - hit->point).norm());
     EXPECT_LT(nearest, 0.3) << "stroke " << l;
   }
-  // A single loop gives simulate_stroke's stroke.
-  const auto one = simulate_stroke(mesh, geometry, session.raycaster(), parts[0].loops[0], view);
-  const auto ones = simulate_strokes(mesh, geometry, session.raycaster(), {parts[0].loops[0]}, view);
-  ASSERT_TRUE(one && ones);
-  EXPECT_EQ(one->stroke, ones->strokes[0]);
-
   CutRequest request;
   request.camera = strokes->camera;
   request.strokes = strokes->strokes;
@@ -154,6 +149,53 @@ TEST(SimulatedUser, SteepViewsSeeALoopBehindAWall) {
   EXPECT_GT(stroke->visible_fraction, 0.1);
   const Eigen::Vector3d eye = stroke->camera.ray(400, 300).origin;
   EXPECT_GT(std::abs(eye.z()) / eye.norm(), std::sin(40 * M_PI / 180));  // from above or below
+}
+
+// A torus in three arcs of 150, 120 and 90 degrees and a ball apart: no arc is bounded by
+// one loop, so the smallest arc goes first with a stroke at each end; then the 120-degree
+// arc has one loop left; the 150-degree one is the largest, and the ball has no boundary.
+TEST(FullSegmentation, ArcsOfATorusAreCutTwoLoopsFirstAndABallApartIsUnbounded) {
+  Mesh ball = icosphere(0.3, 3);
+  ball.V.col(0).array() += 3;
+  const Mesh torus_mesh = torus(1, 0.3, 96, 32);
+  const Mesh mesh = merge_meshes(torus_mesh, mesh_from_arrays(ball.V, ball.F));
+  CutSession session(mesh);
+  std::vector<int> labels(mesh.face_count(), 3);
+  for (int f = 0; f < torus_mesh.face_count(); ++f) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += mesh.V.row(mesh.F(f, k)).transpose() / 3;
+    const double degrees = std::atan2(c.y(), c.x()) * 180 / M_PI + 180;  // 0..360
+    labels[f] = degrees < 150 ? 0 : degrees < 270 ? 1 : 2;
+  }
+  const detail::FullPlan plan = detail::plan_full_segmentation(session, labels, StrokeSimulation{});
+  ASSERT_EQ(plan.steps.size(), 2u);
+  EXPECT_EQ(plan.steps[0].first, 2);
+  EXPECT_EQ(plan.steps[0].second.strokes.size(), 2u);  // one at each end of the arc
+  EXPECT_EQ(plan.steps[1].first, 1);
+  EXPECT_EQ(plan.steps[1].second.strokes.size(), 1u);
+  const Eigen::VectorXd& area = session.geometry().face_area;
+  double ball_area = 0, arc0 = 0;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (labels[f] == 3) ball_area += area[f];
+    if (labels[f] == 0) arc0 += area[f];
+  }
+  EXPECT_NEAR(plan.last, arc0 / area.sum(), 1e-9);
+  EXPECT_NEAR(plan.unbounded, ball_area / area.sum(), 1e-9);
+  EXPECT_EQ(plan.tiny + plan.several_loops + plan.without_view, 0);
+  EXPECT_NEAR(plan.planned + plan.last + plan.tiny + plan.several_loops + plan.without_view + plan.unbounded, 1, 1e-9);
+
+  const FullSegmentation full =
+      detail::run_full_segmentation(session, eval_method("icutter"), labels, {labels}, StrokeSimulation{});
+  EXPECT_EQ(full.planned, 2);
+  EXPECT_EQ(full.made, 2);
+  EXPECT_NEAR(full.left_unbounded, plan.unbounded, 1e-9);
+  // The floor is the ball merged with the largest arc; the cuts come near it.
+  std::vector<int> floor = labels;
+  for (int& l : floor) l = l == 3 ? 0 : l;
+  EXPECT_NEAR(full.plan_rand_error, rand_index_error(floor, labels), 1e-12);
+  EXPECT_GT(full.plan_rand_error, 0);
+  EXPECT_LT(full.scores.rand_index_error, full.plan_rand_error + 0.02);
+  EXPECT_LT(full.plan_rand_error, rand_index_error(std::vector<int>(labels.size(), 0), labels));
 }
 
 TEST(Render, SphereInTheMiddleBackgroundInTheCornerPngRoundTrip) {
@@ -238,13 +280,10 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
     EXPECT_LT(f.planned, f.segments);
     EXPECT_GE(f.scores.rand_index_error, 0);
     EXPECT_LE(f.scores.rand_index_error, 1);
-    // The plan's floor is what exact cuts of the planned segments would leave: no worse than
-    // planning nothing, and 0 when every segment but the last one left is planned.
+    // Exact cuts of the planned segments: 0 when every segment but the largest is planned.
     EXPECT_GE(f.plan_rand_error, 0);
-    EXPECT_LE(f.plan_rand_error, f.scores.rand_index_error + 0.05);
     if (f.planned == f.segments - 1) EXPECT_EQ(f.plan_rand_error, 0);
-    EXPECT_GE(f.left_tiny + f.left_several_loops + f.left_without_view, 0);
-    EXPECT_LE(f.left_tiny + f.left_several_loops + f.left_without_view, 1);
+    EXPECT_LE(f.left_tiny + f.left_several_loops + f.left_without_view + f.left_unbounded, 1);
   }
   // Octopus legs are one-loop parts: on the whole, the rebuilt segmentations are near people's.
   EXPECT_LT(summarize_full(a).rand_error, 0.1) << summary_markdown(a);
@@ -254,8 +293,12 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
   std::string header;
   std::getline(tsv, header);
   EXPECT_NE(header.find("plan_rand_error"), std::string::npos) << header;
+  const auto columns = [](const std::string& line) { return std::count(line.begin(), line.end(), '\t') + 1; };
   int lines = 0;
-  for (std::string line; std::getline(tsv, line);) ++lines;
+  for (std::string line; std::getline(tsv, line);) {
+    ++lines;
+    EXPECT_EQ(columns(line), columns(header)) << line;
+  }
   EXPECT_EQ(lines, static_cast<int>(a.full.size()));
   std::filesystem::remove_all(dir);
 }

@@ -92,10 +92,10 @@ struct FullSegmentation {
   SegmentationScores scores;         // against the segmentation it rebuilds
   double rand_error_all_humans = 0;  // mean 1 - RI against every human segmentation of the model
   double plan_rand_error = 0;        // 1 - RI if every planned cut were exact: what the plan leaves
-  // Area fractions of the segments the plan leaves uncut (besides the last one left): too
-  // small (under 0.2% of the mesh), bounded by more loops than the plan takes (or open
-  // chains), or with no view of every loop.
-  double left_tiny = 0, left_several_loops = 0, left_without_view = 0;
+  // Area fractions of the mesh in the segments the plan leaves uncut, besides the largest
+  // (the last one left): under 0.2% of the mesh, bounded by more loops than the plan takes
+  // or by open chains, with no view of every loop, or with no boundary left (a separate piece).
+  double left_tiny = 0, left_several_loops = 0, left_without_view = 0, left_unbounded = 0;
   double ms = 0;
 };
 
@@ -140,19 +140,23 @@ struct MethodSummary {
 std::vector<MethodSummary> summarize(const EvalResults& results);
 
 struct FullSummary {
-  int segmentations = 0, planned = 0, made = 0;
+  int segmentations = 0, planned = 0, made = 0, segments = 0;
   double rand_error = 0, cut_discrepancy = 0, hamming = 0, gce = 0, lce = 0, rand_error_all_humans = 0;
   double human_rand_error = 0;  // human-to-human, mean over the models
   double plan_rand_error = 0;   // the plan's floor: every planned cut exact
+  // Means of FullSegmentation's uncut area fractions.
+  double left_tiny = 0, left_several_loops = 0, left_without_view = 0, left_unbounded = 0;
 };
-FullSummary summarize_full(const EvalResults& results);
+// Over every full segmentation, or those of one category.
+FullSummary summarize_full(const EvalResults& results, const std::string& category = "");
 
 // The Markdown tables of the summary (methods side by side, per category, full mode).
 std::string summary_markdown(const EvalResults& results);
 // "psb: success=S medianIoU=M RIerr=R cases=N failures=F" for the default method.
 std::string summary_line(const EvalResults& results);
 
-// Writes DIR/README.md (the summary, plots, examples), DIR/*.svg plots, DIR/cases.tsv, DIR/full.tsv and
+// Writes DIR/README.md (the summary, plots, examples), DIR/*.svg plots, DIR/cases.tsv, DIR/full.tsv (with
+// full segmentations) and
 // DIR/examples/*.png with their cut files. Throws Error(IoError) when it cannot write.
 void write_report(const EvalResults& results, const EvalOptions& options, const std::filesystem::path& dir);
 

@@ -58,25 +58,26 @@ struct SimulatedStroke {
 // keep their ends; a single point is returned as it is.
 Stroke roughen_stroke(Stroke stroke, const StrokeSimulation& options);
 
-// A camera looking at the loop from the side (perpendicular to the loop's axis, the
-// direction from which most of it is visible), and the longest visible arc of the loop
-// projected to pixels, roughened as asked. nullopt when no view shows a usable arc.
-std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
-                                               const RayCaster& raycaster, const std::vector<int>& loop,
-                                               const StrokeSimulation& options = {});
-
 struct SimulatedStrokes {
   Camera camera;
   std::vector<Stroke> strokes;  // one per loop, in the loops' order
   double visible_fraction = 0;  // the least of the loops' visible fractions
 };
 
-// One view and a stroke along the longest visible arc of every loop in it (a part bounded
-// by several loops, such as a cup's handle, cut with one stroke at each end), stroke l
-// roughened with seed + l. The view is chosen as simulate_stroke's, among those that show
-// every loop, and for one loop gives simulate_stroke's stroke. nullopt when no view does.
+// One view and a stroke along the longest visible arc of every loop in it, projected to
+// pixels and roughened as asked (stroke l with seed + l): a part bounded by several loops,
+// such as a cup's handle, is cut with one stroke at each end. The camera looks at the
+// loops' points from the side (around the normal of their best-fit plane, at elevations 0
+// and +-25 degrees, then, with steep_views, +-50 and +-75), far enough that they fill
+// `fill` of the view (then half that); of the views that show an arc of at least 4 points
+// and 30 px of every loop, the one showing the most loop points wins. nullopt when none.
 std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeometry& geometry,
                                                  const RayCaster& raycaster, const std::vector<std::vector<int>>& loops,
                                                  const StrokeSimulation& options = {});
+
+// simulate_strokes for one loop.
+std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
+                                               const RayCaster& raycaster, const std::vector<int>& loop,
+                                               const StrokeSimulation& options = {});
 
 }  // namespace icutter

@@ -180,7 +180,7 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   std::ostringstream full;
   full << "model\tcategory\thuman\tsegments\tplanned\tmade\tflipped\trand_error\tplan_rand_error\tcut_"
           "discrepancy\thamming\tgce\tlce\trand_error_all_humans\tleft_tiny\tleft_several_loops\tleft_without_"
-          "view\n";
+          "view\tleft_unbounded\n";
   for (const FullSegmentation& f : results.full)
     full << f.model << "\t" << f.category << "\t" << f.human << "\t" << f.segments << "\t" << f.planned << "\t"
          << f.made << "\t" << f.flipped << "\t" << fixed(f.scores.rand_index_error, 4) << "\t"
@@ -188,7 +188,7 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
          << fixed(f.scores.hamming.distance, 4) << "\t" << fixed(f.scores.consistency.global, 4) << "\t"
          << fixed(f.scores.consistency.local, 4) << "\t" << fixed(f.rand_error_all_humans, 4) << "\t"
          << fixed(f.left_tiny, 4) << "\t" << fixed(f.left_several_loops, 4) << "\t" << fixed(f.left_without_view, 4)
-         << "\n";
+         << "\t" << fixed(f.left_unbounded, 4) << "\n";
   if (!results.full.empty()) write_text(dir / "full.tsv", full.str());
 
   // Examples with the default method: good cuts and the worst failures, several categories.

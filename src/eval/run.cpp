@@ -9,11 +9,13 @@
 #include <map>
 #include <mutex>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "eval_internal.h"
 #include "icutter/eval.h"
 #include "icutter/io.h"
+#include "icutter/isoline.h"
 #include "icutter/psb.h"
 #include "icutter/simulate.h"
 #include "icutter/status.h"
@@ -162,17 +164,11 @@ Stroke variant_stroke(const Stroke& clean, const EvalOptions& o, int model, int 
   return roughen_stroke(clean, r);
 }
 
-// The simulated user's full segmentation: one cut per segment, never of the largest that is
-// left. The smallest segment whose boundary with what is left is one loop goes first (one
-// stroke); when there is none, the smallest bounded by up to kMaxLoops loops (one stroke
-// along each, drawn in one view: a cup's handle, a chair's leg held by rungs).
 constexpr int kMaxLoops = 4;
 
-struct FullPlan {
-  std::vector<std::pair<int, CutSpec>> steps;  // segment label, its strokes
-  // Area fractions of the segments left uncut, other than the last one left, by why.
-  double tiny = 0, several_loops = 0, without_view = 0;
-};
+}  // namespace
+
+namespace detail {
 
 FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int>& labels,
                                 const StrokeSimulation& view) {
@@ -185,20 +181,24 @@ FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int
     std::map<int, double> area;
     for (int t = 0; t < mesh.face_count(); ++t)
       if (remaining[t]) area[labels[t]] += geometry.face_area[t];
-    if (area.size() < 2) break;
+    if (area.empty()) break;
     int largest = area.begin()->first;
     for (const auto& [l, a] : area)
       if (a > area[largest]) largest = l;
+    if (area.size() < 2) {
+      plan.last = area[largest] / total;
+      break;
+    }
     std::vector<GroundTruthPart> parts = ground_truth_parts(mesh, geometry, labels, 0.0, 1.0, &remaining, kMaxLoops);
     std::sort(parts.begin(), parts.end(), [](const GroundTruthPart& a, const GroundTruthPart& b) {
       const bool a_one = a.loops.size() == 1, b_one = b.loops.size() == 1;
       return a_one != b_one ? a_one : a.area_fraction < b.area_fraction;
     });
-    std::map<int, char> why;  // 't'iny, 'v'iew; the others have too many loops
+    std::map<int, char> why;  // 't'iny, no 'v'iew
     bool cut = false;
     for (const GroundTruthPart& part : parts) {
       if (part.label == largest) continue;
-      if (area[part.label] < 0.002 * total) {
+      if (area[part.label] < kTinyPart * total) {
         why[part.label] = 't';
         continue;
       }
@@ -211,17 +211,28 @@ FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int
       spec.camera = strokes->camera;
       spec.strokes = std::move(strokes->strokes);
       plan.steps.emplace_back(part.label, spec);
+      plan.planned += area[part.label] / total;
       for (int t = 0; t < mesh.face_count(); ++t)
         if (labels[t] == part.label) remaining[t] = 0;
       cut = true;
       break;
     }
     if (cut) continue;
+    // Nothing more to cut: every segment left but the largest, by why.
+    plan.last = area[largest] / total;
     for (const auto& [label, a] : area) {
       if (label == largest) continue;
       const auto it = why.find(label);
-      const char reason = it != why.end() ? it->second : a < 0.002 * total ? 't' : 'l';
-      (reason == 't' ? plan.tiny : reason == 'v' ? plan.without_view : plan.several_loops) += a / total;
+      char reason = it != why.end() ? it->second : a < kTinyPart * total ? 't' : 'l';
+      if (reason == 'l') {  // not a part: too many loops, open chains, or no boundary at all
+        std::vector<char> mask(mesh.face_count(), 0);
+        for (int t = 0; t < mesh.face_count(); ++t) mask[t] = remaining[t] && labels[t] == label;
+        if (part_boundary_edges(mesh, geometry.topology, mask, &remaining).empty()) reason = 'u';
+      }
+      (reason == 't'   ? plan.tiny
+       : reason == 'v' ? plan.without_view
+       : reason == 'u' ? plan.unbounded
+                       : plan.several_loops) += a / total;
     }
     break;
   }
@@ -241,12 +252,14 @@ FullSegmentation run_full_segmentation(CutSession& session, const EvalMethod& me
   full.left_tiny = plan.tiny;
   full.left_several_loops = plan.several_loops;
   full.left_without_view = plan.without_view;
+  full.left_unbounded = plan.unbounded;
   {
     // Every planned segment exact, everything else one region.
+    std::set<int> planned;
+    for (const auto& step : plan.steps) planned.insert(step.first);
     std::vector<int> exact(labels.size(), -1);
-    for (const auto& step : plan.steps)
-      for (std::size_t t = 0; t < labels.size(); ++t)
-        if (labels[t] == step.first) exact[t] = step.first;
+    for (std::size_t t = 0; t < labels.size(); ++t)
+      if (planned.count(labels[t])) exact[t] = labels[t];
     full.plan_rand_error = rand_index_error(exact, labels);
   }
   session.reset();
@@ -277,6 +290,12 @@ FullSegmentation run_full_segmentation(CutSession& session, const EvalMethod& me
   full.ms = ms_since(start);
   return full;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::run_full_segmentation;
 
 UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vector<EvalMethod>& methods) {
   UnitResult out;

@@ -84,13 +84,15 @@ std::vector<MethodSummary> summarize(const EvalResults& results) {
   return out;
 }
 
-FullSummary summarize_full(const EvalResults& results) {
+FullSummary summarize_full(const EvalResults& results, const std::string& category) {
   FullSummary f;
-  std::vector<double> ri, cd, hd, gce, lce, all, plan;
+  std::vector<double> ri, cd, hd, gce, lce, all, plan, tiny, loops, view, unbounded;
   for (const FullSegmentation& s : results.full) {
+    if (!category.empty() && s.category != category) continue;
     ++f.segmentations;
     f.planned += s.planned;
     f.made += s.made;
+    f.segments += s.segments;
     ri.push_back(s.scores.rand_index_error);
     cd.push_back(s.scores.cut_discrepancy);
     hd.push_back(s.scores.hamming.distance);
@@ -98,17 +100,25 @@ FullSummary summarize_full(const EvalResults& results) {
     lce.push_back(s.scores.consistency.local);
     all.push_back(s.rand_error_all_humans);
     plan.push_back(s.plan_rand_error);
+    tiny.push_back(s.left_tiny);
+    loops.push_back(s.left_several_loops);
+    view.push_back(s.left_without_view);
+    unbounded.push_back(s.left_unbounded);
   }
-  f.plan_rand_error = finite_mean(plan);
   f.rand_error = finite_mean(ri);
   f.cut_discrepancy = finite_mean(cd);
   f.hamming = finite_mean(hd);
   f.gce = finite_mean(gce);
   f.lce = finite_mean(lce);
   f.rand_error_all_humans = finite_mean(all);
+  f.plan_rand_error = finite_mean(plan);
+  f.left_tiny = finite_mean(tiny);
+  f.left_several_loops = finite_mean(loops);
+  f.left_without_view = finite_mean(view);
+  f.left_unbounded = finite_mean(unbounded);
   std::vector<double> humans;
   for (const ModelInfo& m : results.models)
-    if (m.humans > 1) humans.push_back(m.human_rand_error);
+    if (m.humans > 1 && (category.empty() || m.category == category)) humans.push_back(m.human_rand_error);
   f.human_rand_error = finite_mean(humans);
   return f;
 }
@@ -159,31 +169,21 @@ std::string summary_markdown(const EvalResults& results) {
         << "| the plan's floor: every planned cut exact, the rest one region | " << fixed(f.plan_rand_error, 4)
         << " | | | | |\n";
     // Per category: where the rebuilt segmentations fall short of people, and why.
-    struct Category {
-      int count = 0, planned = 0, segments = 0;
-      double rand_error = 0, plan = 0, loops = 0, view = 0, humans = 0;
-      int models_with_humans = 0;
-    };
-    std::map<std::string, Category> by;
-    for (const FullSegmentation& s : results.full) {
-      Category& c = by[s.category];
-      ++c.count, c.planned += s.planned, c.segments += s.segments;
-      c.rand_error += s.scores.rand_index_error, c.plan += s.plan_rand_error;
-      c.loops += s.left_several_loops, c.view += s.left_without_view;
-    }
-    for (const ModelInfo& m : results.models)
-      if (m.humans > 1 && by.count(m.category))
-        by[m.category].humans += m.human_rand_error, ++by[m.category].models_with_humans;
-    out << "\nPer category (means over the segmentations; uncut: area left uncut, other than the last "
-           "segment left, for too many boundary loops or open chains / for no view):\n\n"
+    out << "\nPer category (means over the segmentations; uncut: the area left uncut besides the largest "
+           "segment, because it is tiny, has too many boundary loops or open chains, has no view of every loop, "
+           "or has no boundary at all):\n\n"
            "| category | segmentations | segments | cuts planned | 1-RI rebuilt | plan's floor | human vs human | "
-           "uncut: loops | uncut: no view |\n|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& [name, c] : by) {
-      const double n = std::max(1, c.count);
-      out << "| " << name << " | " << c.count << " | " << fixed(c.segments / n, 1) << " | " << fixed(c.planned / n, 1)
-          << " | " << fixed(c.rand_error / n, 4) << " | " << fixed(c.plan / n, 4) << " | "
-          << (c.models_with_humans ? fixed(c.humans / c.models_with_humans, 4) : std::string("-")) << " | "
-          << fixed(100 * c.loops / n, 1) << "% | " << fixed(100 * c.view / n, 1) << "% |\n";
+           "uncut: tiny | uncut: loops | uncut: no view | uncut: no boundary |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const std::string& name : psb_categories()) {
+      const FullSummary c = summarize_full(results, name);
+      if (c.segmentations == 0) continue;
+      const double n = c.segmentations;
+      out << "| " << name << " | " << c.segmentations << " | " << fixed(c.segments / n, 1) << " | "
+          << fixed(c.planned / n, 1) << " | " << fixed(c.rand_error, 4) << " | " << fixed(c.plan_rand_error, 4) << " | "
+          << fixed(c.human_rand_error, 4) << " | " << fixed(100 * c.left_tiny, 1) << "% | "
+          << fixed(100 * c.left_several_loops, 1) << "% | " << fixed(100 * c.left_without_view, 1) << "% | "
+          << fixed(100 * c.left_unbounded, 1) << "% |\n";
     }
   }
   return out.str();

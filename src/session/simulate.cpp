@@ -122,7 +122,7 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeo
     for (const auto& p : loop)
       cov += (p - centre) * (p - centre).transpose(), radius = std::max(radius, (p - centre).norm());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // one loop's plane normal
+  const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // the loops' best-fit plane normal
   const Eigen::Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
   const double tolerance = 2.5 * geometry.mean_edge_length;
 
