@@ -96,6 +96,25 @@ TEST(Refine, AStrokeLinePullsBetweenItsSamples) {
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.4));
 }
 
+// Stop 13: a mild valley under the stroke (x = 0.2) and a deep one beside it (x = 0.5).
+// With Katz and Tal's linear crease cost the deep valley is so much cheaper that it wins
+// over the pull; to the power 0.25 any crease is cheap but a deep one barely cheaper, and
+// the stroke decides.
+TEST(Refine, TheCreasePowerLetsTheStrokeChooseBetweenCreases) {
+  Sheet s([](double x, double) { return 0.05 * std::abs(x - 0.2) + 0.3 * std::abs(x - 0.5); });
+  RefineCosts costs;
+  for (int j = 0; j <= 20; ++j) costs.stroke_lines.push_back({{0.2, -1 + 0.1 * j, 0.09}});
+  costs.stroke_radius = 0.1;
+  costs.stroke_pull = 0.7;
+  costs.crease_power = 1;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.9, costs), s.right_of(0.5));
+  costs.crease_power = 0.25;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.9, costs), s.right_of(0.2));
+  // Without the stroke, the deep valley wins either way.
+  costs.stroke_pull = 0;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.9, costs), s.right_of(0.5));
+}
+
 TEST(Refine, TiesKeepTheFirstCutOnAFlatSheetAndFlipAlike) {
   // Every straight cut across the flat sheet is as long as the first: it stays, on either side.
   // The band is centred on the first cut's value (0.55 at x = 0.1), as the session makes it.

@@ -75,6 +75,7 @@ struct CutOptions {
   // paper's). [choice]
   double refine_band = 5;
   double refine_convex = 0;            // RefineCosts::convex_weight
+  double refine_crease_power = 0.25;   // RefineCosts::crease_power [choice]
   double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
@@ -138,6 +139,11 @@ struct RefineCosts {
   // d = eta (1 - cos of the dihedral angle), eta 1 where the edge is concave and this where
   // it is convex (Katz and Tal 2003 take 0.1 to 0.2).
   double convex_weight = 0;
+  // The crease's share: cost = length / (1 + (d / mean d)^crease_power). Katz and Tal's is
+  // 1; a smaller power makes any crease cheap to cut along, but a deep one no cheaper than a
+  // mild one, so that the stroke's pull and the cut's length decide between creases. 0: every
+  // edge with d > 0 costs half its length (the crease's depth does not matter at all).
+  double crease_power = 1;
   // Cutting at distance r from the nearest stroke line costs a factor 1 - stroke_pull
   // exp(-r^2 / stroke_radius^2) less: the stroke follows the wanted cut. 0: no pull. Each
   // line is a polyline on the surface; a line of one point is that point. Non-finite
@@ -156,8 +162,8 @@ struct RefineCosts {
 // cut of the triangles' dual graph (Boykov-Kolmogorov max-flow, Boost.Graph) over the
 // segment faces whose mean field value lies in (lo, hi) and that are reached through such
 // faces from the part's boundary; the other faces keep their side. Cutting across an edge
-// costs its length / (1 + d / mean d) (RefineCosts, the mean over the band's edges), so the
-// cut runs along creases and stays short. Returns `part` unchanged when the band holds no
+// costs its length / (1 + (d / mean d)^crease_power) (RefineCosts, the mean over the band's
+// edges), so the cut runs along creases and stays short. Returns `part` unchanged when the band holds no
 // face on the cut or every face of one side. near_cut (optional): faces that hold every
 // face on the first cut (e.g. those its isoline crosses), so that no O(#F) scan looks for
 // them. moved_faces (optional): the faces that were free to move. O(#F) memory (a map per

@@ -176,7 +176,8 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
     });
   if (free_faces.empty()) return part;
 
-  // Katz and Tal's (2003) cost of cutting across an edge: its length / (1 + d / mean d), with
+  // Katz and Tal's (2003) cost of cutting across an edge: its length / (1 + d / mean d) (to the
+  // power RefineCosts::crease_power), with
   // d = eta (1 - cos dihedral angle), eta 1 on concave edges and convex_weight on convex ones;
   // times 1 + tie_bias x the edge's field distance from the first cut (as a share of the
   // band's half-width), so that among equal cuts (a flat tube) the nearest to it wins.
@@ -240,7 +241,8 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   const int source = n, sink = n + 1;  // source: the part's side
   FlowGraph g(n + 2);
   for (const Link& l : links) {
-    const double capacity = (1 - stroke_pull * l.near) * l.length / (1 + (d_mean > 0 ? l.d / d_mean : 0));
+    const double crease = d_mean > 0 && l.d > 0 ? std::pow(l.d / d_mean, costs.crease_power) : 0;
+    const double capacity = (1 - stroke_pull * l.near) * l.length / (1 + crease);
     if (l.g >= 0)
       add_arc_pair(g, node[l.f], node[l.g], capacity, capacity);
     else if (l.g == -1)

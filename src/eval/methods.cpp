@@ -96,6 +96,9 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.cut.refine_band = 3, x.cut.refine_stroke_gap = 0; });
     add("refine-no-stroke-pull", "[choice] the moved cut is not drawn to the stroke",
         [](EvalMethod& x) { x.cut.refine_stroke_pull = 0; });
+    add("refine-crease-linear",
+        "[choice] Katz and Tal's crease cost length / (1 + d / mean d) (stop 12's), not to the power 0.25",
+        [](EvalMethod& x) { x.cut.refine_crease_power = 1; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",

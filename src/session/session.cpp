@@ -251,6 +251,7 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
   for (int f : result.part_triangles) part[f] = 1;
   RefineCosts costs;
   costs.convex_weight = options.refine_convex;
+  costs.crease_power = options.refine_crease_power;
   costs.stroke_pull = options.refine_stroke_pull;
   const double pair_distance = median_pair_distance(mesh_, result.pairs);
   // The pull's stroke: its lines on the surface, or (gap 0, stop 11's) the used samples' points.
