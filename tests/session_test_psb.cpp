@@ -307,9 +307,10 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
       ids.size(), n, without_view, successes, 100 * rate, median(ious), ms_since(start) / 1000);
 
   ASSERT_GE(n, 30);
-  // Measured (Release, 3 models a category, segmentation _0, default options): 196 of 213
-  // cases = 92.0% with IoU >= 0.9, median IoU 0.980, with the cut refined onto the creases
-  // near the isoline and pulled along the stroke's lines (194 = 91.1%, median 0.978, with
+  // Measured (Release, 3 models a category, segmentation _0, default options): 198 of 213
+  // cases = 93.0% with IoU >= 0.9, median IoU 0.981, with the cut refined onto the creases
+  // near the isoline (crease cost to the power 0.25) and pulled along the stroke's lines
+  // (196 = 92.0%, median 0.980, with Katz and Tal's linear crease cost; 194 = 91.1%, median 0.978, with
   // stop 11's pull toward the used samples' points and a band of 3 spacings; 187 = 87.8%,
   // median 0.974, with the isoline itself as the cut; 186 =
   // 87.3% also with kmin < 0 as the concavity test; 176 = 82.6% also with the paper's
