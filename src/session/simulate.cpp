@@ -89,6 +89,33 @@ std::pair<int, int> longest_run(const std::vector<char>& visible) {
   return {best_start, best_length};
 }
 
+// The longest arc of the loop (its points, and the same smoothed as a hand draws) that the
+// camera sees, in pixels, and how many loop points it holds; nullopt when it has fewer than
+// 4 points or 30 px.
+std::optional<std::pair<Stroke, int>> visible_arc(const Camera& camera, const RayCaster& raycaster,
+                                                  const std::vector<Eigen::Vector3d>& points,
+                                                  const std::vector<Eigen::Vector3d>& smooth, double tolerance,
+                                                  const StrokeSimulation& options) {
+  const int n = static_cast<int>(points.size());
+  std::vector<char> visible(n, 0);
+  std::vector<Eigen::Vector2d> pixels(n);
+  for (int k = 0; k < n; ++k) {
+    auto px = camera.project(smooth[k]);
+    if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
+    pixels[k] = *px;
+    auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
+    visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
+  }
+  const auto [start, length] = longest_run(visible);
+  if (length < 4) return std::nullopt;
+  Stroke stroke;
+  for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
+  double pixel_length = 0;
+  for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
+  if (pixel_length < 30) return std::nullopt;
+  return std::make_pair(std::move(stroke), length);
+}
+
 }  // namespace
 
 std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeometry& geometry,
@@ -154,31 +181,15 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeo
             if ((b - a).cross(c - a).dot(-dir) > 0) continue;
           }
           Camera camera = Camera::look_at(options.width, options.height, eye, centre, axis, options.fov_y_deg);
-          // Every loop needs a visible arc of 4 points and 30 px; the view showing the most
-          // loop points wins.
+          // Every loop needs a visible arc; the view showing the most loop points wins.
           SimulatedStrokes view{camera, {}, 1};
           int visible_points = 0;
-          for (std::size_t l = 0; l < loops.size() && view.strokes.size() == l; ++l) {
-            const int n = static_cast<int>(loops[l].size());
-            std::vector<char> visible(n, 0);
-            std::vector<Eigen::Vector2d> pixels(n);
-            for (int k = 0; k < n; ++k) {
-              auto px = camera.project(smooth[l][k]);
-              if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
-              pixels[k] = *px;
-              auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
-              visible[k] = hit && (hit->point - points[l][k]).norm() < tolerance;
-            }
-            auto [start, length] = longest_run(visible);
-            if (length < 4) break;
-            Stroke stroke;
-            for (int k = 0; k < length; ++k) stroke.push_back(pixels[(start + k) % n]);
-            double pixel_length = 0;
-            for (std::size_t k = 1; k < stroke.size(); ++k) pixel_length += (stroke[k] - stroke[k - 1]).norm();
-            if (pixel_length < 30) break;
-            view.strokes.push_back(std::move(stroke));
-            view.visible_fraction = std::min(view.visible_fraction, double(length) / n);
-            visible_points += length;
+          for (std::size_t l = 0; l < loops.size(); ++l) {
+            auto arc = visible_arc(camera, raycaster, points[l], smooth[l], tolerance, options);
+            if (!arc) break;
+            view.strokes.push_back(std::move(arc->first));
+            view.visible_fraction = std::min(view.visible_fraction, double(arc->second) / points[l].size());
+            visible_points += arc->second;
           }
           if (view.strokes.size() != loops.size() || visible_points <= best_visible) continue;
           best_visible = visible_points;
