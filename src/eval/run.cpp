@@ -194,17 +194,13 @@ FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int
       const bool a_one = a.loops.size() == 1, b_one = b.loops.size() == 1;
       return a_one != b_one ? a_one : a.area_fraction < b.area_fraction;
     });
-    std::map<int, char> why;  // 't'iny, no 'v'iew
+    std::set<int> without_view;
     bool cut = false;
     for (const GroundTruthPart& part : parts) {
-      if (part.label == largest) continue;
-      if (area[part.label] < kTinyPart * total) {
-        why[part.label] = 't';
-        continue;
-      }
+      if (part.label == largest || area[part.label] < kTinyPart * total) continue;
       auto strokes = simulate_strokes(mesh, geometry, session.raycaster(), part.loops, view);
       if (!strokes) {
-        why[part.label] = 'v';
+        without_view.insert(part.label);
         continue;
       }
       CutSpec spec;
@@ -218,21 +214,21 @@ FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int
       break;
     }
     if (cut) continue;
-    // Nothing more to cut: every segment left but the largest, by why.
+    // Nothing more to cut: every segment left but the largest, by why. A segment that is not
+    // a part has too many loops or open chains, or no boundary at all.
     plan.last = area[largest] / total;
     for (const auto& [label, a] : area) {
       if (label == largest) continue;
-      const auto it = why.find(label);
-      char reason = it != why.end() ? it->second : a < kTinyPart * total ? 't' : 'l';
-      if (reason == 'l') {  // not a part: too many loops, open chains, or no boundary at all
+      auto unbounded = [&, label = label] {
         std::vector<char> mask(mesh.face_count(), 0);
         for (int t = 0; t < mesh.face_count(); ++t) mask[t] = remaining[t] && labels[t] == label;
-        if (part_boundary_edges(mesh, geometry.topology, mask, &remaining).empty()) reason = 'u';
-      }
-      (reason == 't'   ? plan.tiny
-       : reason == 'v' ? plan.without_view
-       : reason == 'u' ? plan.unbounded
-                       : plan.several_loops) += a / total;
+        return part_boundary_edges(mesh, geometry.topology, mask, &remaining).empty();
+      };
+      double FullPlan::*bucket = a < kTinyPart * total       ? &FullPlan::tiny
+                                 : without_view.count(label) ? &FullPlan::without_view
+                                 : unbounded()               ? &FullPlan::unbounded
+                                                             : &FullPlan::several_loops;
+      plan.*bucket += a / total;
     }
     break;
   }
