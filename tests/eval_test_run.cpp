@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <set>
 
@@ -288,7 +289,40 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
   // Octopus legs are one-loop parts: on the whole, the rebuilt segmentations are near people's.
   EXPECT_LT(summarize_full(a).rand_error, 0.1) << summary_markdown(a);
   const auto dir = std::filesystem::temp_directory_path() / ("icutter_eval_full_" + std::to_string(::getpid()));
+  // The report also renders the cases asked for, and names the ones that are not there.
+  const StrokeCase& asked = a.cases[1];
+  const std::string key = std::to_string(asked.model) + "_" + std::to_string(asked.human) + "_" +
+                          std::to_string(asked.label) + "_" + std::to_string(asked.variant);
+  options.show = {key, "9999_0_0_0"};
   write_report(a, options, dir);
+  std::ifstream readme(dir / "README.md");
+  const std::string md((std::istreambuf_iterator<char>(readme)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("### Asked for: Octopus " + std::to_string(asked.model)), std::string::npos) << md;
+  EXPECT_NE(md.find("Asked for but not among the cases: 9999_0_0_0."), std::string::npos) << md;
+  // Four panels: the user's view, the overview, the part from behind, the field. An octopus
+  // leg cut well is green from behind too.
+  const std::string image = (dir / "examples" /
+                             ("asked_" + std::to_string(asked.model) + "_h" + std::to_string(asked.human) + "_s" +
+                              std::to_string(asked.label) + "_v" + std::to_string(asked.variant) + ".png"))
+                                .string();
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  ASSERT_TRUE(png_image_begin_read_from_file(&png, image.c_str())) << image;
+  png.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> pixels(PNG_IMAGE_SIZE(png));
+  ASSERT_TRUE(png_image_finish_read(&png, nullptr, pixels.data(), 0, nullptr));
+  const int width = asked.spec.camera.width(), height = asked.spec.camera.height();
+  EXPECT_EQ(static_cast<int>(png.width), 4 * width + 24);
+  EXPECT_EQ(static_cast<int>(png.height), height);
+  if (asked.outcomes[0].iou >= 0.9) {
+    int green = 0;
+    for (int y = 0; y < height; ++y)
+      for (int x = 2 * (width + 8); x < 2 * (width + 8) + width; ++x) {
+        const std::uint8_t* p = &pixels[3 * (static_cast<std::size_t>(y) * png.width + x)];
+        green += p[1] > p[0] + 40 && p[1] > p[2] + 40;
+      }
+    EXPECT_GT(green, 100);
+  }
   std::ifstream tsv(dir / "full.tsv");
   std::string header;
   std::getline(tsv, header);

@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <regex>
 
 #include "icutter/eval.h"
 
@@ -57,6 +58,14 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_flag("--diagnose", c.diagnose,
               "For each failure of the default method, try every candidate isoline: did the choice or the field fail?");
   e->add_option("--report", c.report, "Write a Markdown report with plots and example images into this folder");
+  e->add_option("--show", c.show,
+                "With --report: also render these cases, each model_human_segment_variant as the example images "
+                "are named (e.g. 367_7_5_0)")
+      ->delimiter(',')
+      ->check([](const std::string& key) -> std::string {
+        static const std::regex form(R"([0-9]+_[0-9]+_[0-9]+_[0-9]+)");
+        return std::regex_match(key, form) ? "" : "a case is model_human_segment_variant, e.g. 367_7_5_0: " + key;
+      });
   e->add_option("-j,--threads", c.threads, "Models in parallel (0: all cores)")->check(CLI::NonNegativeNumber);
   e->add_flag("-q,--quiet", c.quiet, "No line per model");
   return e;
@@ -94,6 +103,7 @@ int run_eval_command(const EvalCommand& c) {
   options.view_fill = c.view_fill;
   options.full_segmentation = !c.no_full;
   options.diagnose = c.diagnose;
+  options.show = c.show;
   options.threads = c.threads;
   if (!c.quiet) options.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
   const EvalResults results = run_eval(options);

@@ -20,6 +20,7 @@ struct EvalCommand {
   bool no_full = false;
   bool diagnose = false;
   std::string report;
+  std::vector<std::string> show;  // cases the report also renders (EvalOptions::show)
   int threads = 0;
   bool quiet = false;
 };

@@ -53,8 +53,12 @@ struct EvalOptions {
   double view_fill = 0.45;          // the simulated camera's zoom: the boundary loop's extent
                                     // as a fraction of the image height (StrokeSimulation::fill)
   bool diagnose = false;            // for each failure of the default method, the best isoline in hindsight
-  bool full_segmentation = true;    // also rebuild each human segmentation (default method)
-  int threads = 0;                  // models in parallel; 0: as many as TBB likes
+  // Cases the report renders besides the ones it picks, each "model_human_segment_variant"
+  // (the names of the report's example images, e.g. 367_7_5_0); one that names no case is
+  // listed as such.
+  std::vector<std::string> show;
+  bool full_segmentation = true;                     // also rebuild each human segmentation (default method)
+  int threads = 0;                                   // models in parallel; 0: as many as TBB likes
   std::function<void(const std::string&)> progress;  // a line per model
 };
 

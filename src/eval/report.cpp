@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -45,7 +46,7 @@ std::vector<std::size_t> distinct_categories(const std::vector<StrokeCase>& case
 
 struct Example {
   std::size_t index;
-  std::string kind;  // "good", "bad" (the worst), "near" (IoU 0.8 to 0.9) or "versus"
+  std::string kind;  // "good", "bad" (the worst), "near" (IoU 0.8 to 0.9), "versus" or "asked" (EvalOptions::show)
   int other = 0;     // versus: the method that cut it, rendered below the default's
 };
 
@@ -82,6 +83,22 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   const Camera overview =
       Camera::look_at(user.width(), user.height(),
                       centre + (eye - centre).normalized() * radius / std::tan(fov * M_PI / 360), centre, up, fov);
+  // Behind: the true part and the cut part from the side the user does not see, framed on
+  // both (the hidden half of the cut is where a stroke along the visible arc leaves the
+  // field alone).
+  Eigen::Vector3d lo_part = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi_part = -lo_part;
+  for (int t = 0; t < mesh.face_count(); ++t)
+    if (part[t] || labels[t] == c.label)
+      for (int k = 0; k < 3; ++k) {
+        lo_part = lo_part.cwiseMin(mesh.V.row(mesh.F(t, k)).transpose());
+        hi_part = hi_part.cwiseMax(mesh.V.row(mesh.F(t, k)).transpose());
+      }
+  if (!lo_part.allFinite() || !hi_part.allFinite()) lo_part = lo, hi_part = hi;
+  const Eigen::Vector3d part_centre = (lo_part + hi_part) / 2;
+  const double part_radius = std::max((hi_part - lo_part).norm() / 2, 1e-9 * radius);
+  const Camera behind = Camera::look_at(
+      user.width(), user.height(),
+      part_centre - (eye - centre).normalized() * 1.3 * part_radius / std::tan(fov * M_PI / 360), part_centre, up, fov);
   const EdgeTopology& topology = session.geometry().topology;
   std::vector<int> in_part(topology.edges.rows(), 0), outside(topology.edges.rows(), 0);
   for (int t = 0; t < mesh.face_count(); ++t)
@@ -108,6 +125,9 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   }
   draw_segments(far, overview, cut, {20, 20, 20}, 2, tolerance);
   draw_segments(far, overview, stroke3d, {150, 40, 200}, 3, tolerance);
+  Image back = render_mesh(mesh, behind, colours);
+  draw_segments(back, behind, cut, {20, 20, 20}, 2, tolerance);
+  draw_segments(back, behind, stroke3d, {150, 40, 200}, 3, tolerance);
   // Third: the field in the user's view, blue (0) to white to red (1), darker on every
   // other of the N + 1 bands between the candidate isovalues.
   std::vector<Rgb> field_colours(mesh.face_count(), rest);
@@ -125,11 +145,11 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   Image field = render_mesh(mesh, user, field_colours);
   draw_segments(field, user, cut, {20, 20, 20}, 2.5, tolerance);
   for (const Stroke& s : c.spec.strokes) draw_polyline(field, s, {150, 40, 200}, 2);
-  Image image(3 * user.width() + 16, user.height(), {255, 255, 255});
-  for (int y = 0; y < user.height(); ++y)
-    for (int x = 0; x < user.width(); ++x)
-      image.set(x, y, near.at(x, y)), image.set(user.width() + 8 + x, y, far.at(x, y)),
-          image.set(2 * user.width() + 16 + x, y, field.at(x, y));
+  const Image* panels[] = {&near, &far, &back, &field};
+  Image image(4 * user.width() + 24, user.height(), {255, 255, 255});
+  for (int p = 0; p < 4; ++p)
+    for (int y = 0; y < user.height(); ++y)
+      for (int x = 0; x < user.width(); ++x) image.set(p * (user.width() + 8) + x, y, panels[p]->at(x, y));
   const std::string file = name + ".png";
   write_png((dir / file).string(), image);
   CutFile cuts;
@@ -208,6 +228,18 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   for (std::size_t i : distinct_categories(results.cases, good, 3)) examples.push_back({i, "good"});
   for (std::size_t i : distinct_categories(results.cases, bad, 6)) examples.push_back({i, "bad"});
   for (std::size_t i : distinct_categories(results.cases, near, 4)) examples.push_back({i, "near"});
+  // Asked for: the cases EvalOptions::show names.
+  std::vector<std::string> not_found;
+  for (const std::string& key : options.show) {
+    bool found = false;
+    for (std::size_t i = 0; i < results.cases.size() && !found; ++i) {
+      const StrokeCase& c = results.cases[i];
+      if (key == std::to_string(c.model) + "_" + std::to_string(c.human) + "_" + std::to_string(c.label) + "_" +
+                     std::to_string(c.variant))
+        examples.push_back({i, "asked"}), found = true;
+    }
+    if (!found) not_found.push_back(key);
+  }
   // Versus: the default fails where another method succeeds, by the largest IoU gap.
   std::vector<std::pair<double, std::size_t>> gaps;
   for (std::size_t i = 0; i < results.cases.size(); ++i) {
@@ -257,10 +289,16 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
      << "![IoU histograms](iou_histograms.svg)\n\n## Examples (" << results.methods[0] << ")\n\n"
      << "Green: part and truth agree; orange: cut into the part but not in the true segment; blue: in the true "
         "segment but missed; purple: the stroke; black: the cut; red and blue dots: the foreground and background "
-        "points of the pairs used. Left: the simulated user's view; middle: the whole "
-        "mesh from the same side; right: the field in the user's view (blue 0, white 0.5, red 1; bands between the "
+        "points of the pairs used. From the left: the simulated user's view; the whole "
+        "mesh from the same side; the part and the cut from behind (the side the user does not see); the field in "
+        "the user's view (blue 0, white 0.5, red 1; bands between the "
         "candidate isovalues). Each image has its cut file beside it: `icutter cut "
         "PSB/off/<model>.off --strokes examples/<name>.json` repeats it.\n\n";
+  if (!not_found.empty()) {
+    md << "Asked for but not among the cases:";
+    for (const std::string& key : not_found) md << " " << key;
+    md << ".\n\n";
+  }
   for (std::size_t e = 0; e < examples.size(); ++e) {
     const StrokeCase& c = results.cases[examples[e].index];
     const MethodOutcome& o = c.outcomes[0];
@@ -274,6 +312,7 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
        << (examples[e].kind == "good"     ? "Good"
            : examples[e].kind == "bad"    ? "Bad"
            : examples[e].kind == "versus" ? "Another method cut it"
+           : examples[e].kind == "asked"  ? "Asked for"
                                           : "Near miss")
        << ": " << c.category << " " << c.model << ", segmentation " << c.human << ", segment " << c.label
        << ", variant " << c.variant << "\n\nIoU " << fixed(o.iou, 3)
