@@ -221,6 +221,24 @@ TEST(Render, SphereInTheMiddleBackgroundInTheCornerPngRoundTrip) {
   EXPECT_EQ(pixels, image.rgb);
 }
 
+TEST(Diagnose, SeenIouCountsOnlyTheTrianglesTheCameraSees) {
+  CutSession session(icosphere(1, 3));
+  const Mesh& mesh = session.mesh();
+  const Camera camera = Camera::look_at(400, 300, {0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 40);
+  std::vector<char> front(mesh.face_count(), 0), back(mesh.face_count(), 0), all(mesh.face_count(), 1),
+      none(mesh.face_count(), 0);
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const double z = (mesh.V(mesh.F(f, 0), 2) + mesh.V(mesh.F(f, 1), 2) + mesh.V(mesh.F(f, 2), 2)) / 3;
+    (z > 0.05 ? front : back)[f] = 1;
+  }
+  // The whole sphere against its front: half right in all, wholly right where seen.
+  EXPECT_DOUBLE_EQ(detail::seen_iou(session, camera, all, front), 1.0);
+  // The back against the front: the camera sees only the front's triangles.
+  EXPECT_DOUBLE_EQ(detail::seen_iou(session, camera, back, front), 0.0);
+  EXPECT_DOUBLE_EQ(detail::seen_iou(session, camera, back, back), -1.0);  // nothing of either in view
+  EXPECT_DOUBLE_EQ(detail::seen_iou(session, camera, none, none), -1.0);
+}
+
 TEST(Eval, UnknownMethodNamesTheKnownOnes) {
   EXPECT_EQ(eval_method("cross-boundary").cut.selection, IsolineSelection::CrossBoundary);
   EXPECT_EQ(eval_method("cotangent").weights, WeightScheme::Cotangent);

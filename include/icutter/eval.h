@@ -69,8 +69,11 @@ struct MethodOutcome {
   int chosen = 0;              // isoline
   int best_isoline = 0;        // with diagnose, on a failure: the candidate with the best IoU (0: not run)
   double best_iou = 0;         // its IoU
-  std::string error;           // a cut that could not be made (status name: message)
-  double ms = 0;               // session.cut
+  // With diagnose, on a failure: the IoU over the triangles the user's camera sees (whose
+  // centroid is the first hit of its pixel's ray); -1 when not run or none is seen.
+  double seen_iou = -1;
+  std::string error;  // a cut that could not be made (status name: message)
+  double ms = 0;      // session.cut
 };
 
 struct StrokeCase {
@@ -139,6 +142,9 @@ struct MethodSummary {
   // With diagnose: failures where some candidate isoline reaches IoU 0.9 (the choice
   // failed), and where none does (the field has no good isoline).
   int choice_failures = 0, field_failures = 0;
+  // With diagnose: failures right (IoU >= 0.9) on the triangles the user sees: the cut went
+  // wrong on the side no stroke covers.
+  int hidden_failures = 0;
 };
 
 std::vector<MethodSummary> summarize(const EvalResults& results);

@@ -23,6 +23,12 @@ CutResult cut_with(CutSession& session, const EvalMethod& method, const CutSpec&
 // CutSession's ray caster still points at the mesh of the object it was moved from.)
 SessionOptions session_options(const EvalMethod& method);
 
+// IoU of part and truth (#F masks) over the triangles the camera sees: those whose centroid
+// projects into the image and is the first hit of that pixel's ray. -1 when it sees no
+// triangle of either. O(#F rays) at most.
+double seen_iou(const CutSession& session, const Camera& camera, const std::vector<char>& part,
+                const std::vector<char>& truth);
+
 // The simulated user's full segmentation: one cut per segment, never of the largest that is
 // left. The smallest segment whose boundary with what is left is one loop goes first (one
 // stroke); when there is none, the smallest bounded by up to 4 loops (a stroke along each,

@@ -142,7 +142,10 @@ MethodOutcome run_method(CutSession& session, const EvalMethod& method, const Cu
   std::vector<char> part(mesh.face_count(), 0);
   for (int t : result.part_triangles) part[t] = 1;
   out.iou = iou(part, truth);
-  if (diagnose_failure && out.iou < 0.9) diagnose(session, method, spec, result, truth, out);
+  if (diagnose_failure && out.iou < 0.9) {
+    diagnose(session, method, spec, result, truth, out);
+    out.seen_iou = detail::seen_iou(session, spec.camera, part, truth);
+  }
   std::vector<int> computed(part.begin(), part.end()), reference(truth.begin(), truth.end());
   out.rand_error = rand_index_error(computed, reference);
   out.cut_discrepancy = cut_discrepancy(graph, radius, cut_vertices(mesh, session.geometry().topology, computed),
@@ -169,6 +172,24 @@ constexpr int kMaxLoops = 4;
 }  // namespace
 
 namespace detail {
+
+double seen_iou(const CutSession& session, const Camera& camera, const std::vector<char>& part,
+                const std::vector<char>& truth) {
+  const Mesh& mesh = session.mesh();
+  std::vector<char> seen_part, seen_truth;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (!part[f] && !truth[f]) continue;
+    const Eigen::Vector3d centroid =
+        (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))).transpose() / 3;
+    const auto pixel = camera.project(centroid);
+    if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() >= camera.width() || pixel->y() >= camera.height())
+      continue;
+    const auto hit = session.raycaster().first_hit(camera.ray(pixel->x(), pixel->y()));
+    if (!hit || hit->face != f) continue;
+    seen_part.push_back(part[f]), seen_truth.push_back(truth[f]);
+  }
+  return seen_part.empty() ? -1.0 : iou(seen_part, seen_truth);
+}
 
 FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int>& labels,
                                 const StrokeSimulation& view) {

@@ -62,6 +62,7 @@ std::vector<MethodSummary> summarize(const EvalResults& results) {
       per_category[c.category].second += 1;
       by_part[{c.model, c.human, c.label}].push_back(o.iou);
       if (!ok && o.best_isoline > 0) (o.best_iou >= 0.9 ? s.choice_failures : s.field_failures) += 1;
+      s.hidden_failures += !ok && o.seen_iou >= 0.9;
     }
     s.success = s.cases ? double(s.successes) / s.cases : 0;
     s.median_iou = median(ious);
@@ -139,7 +140,9 @@ std::string summary_markdown(const EvalResults& results) {
           << " where a candidate reaches IoU 0.9 but another was chosen, " << s.field_failures << " where none does, "
           << s.errors << " without a cut. The best candidate reaches IoU 0.9 on "
           << fixed(100.0 * (s.successes + s.choice_failures) / std::max(1, s.cases), 1)
-          << "% of the strokes: no choice among these isolines can do better.\n";
+          << "% of the strokes: no choice among these isolines can do better. " << s.hidden_failures
+          << " of the failures are right (IoU >= 0.9) on the triangles the user sees: there the cut goes wrong "
+             "on the side no stroke covers.\n";
   if (!methods.empty()) {
     out << "\nSuccess per category:\n\n| category |";
     for (const MethodSummary& s : methods) out << " " << s.method << " |";
