@@ -182,6 +182,34 @@ TEST(Refine, OnlyFacesNearTheFirstCutMoveAndSeedsSpareTheScan) {
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs, &far), s.part);
 }
 
+TEST(Refine, BehindTheStrokeTheCutReachesFarther) {
+  // A valley at x = 0.3, 0.2 from the first cut at x = 0.1; a stroke line along the first
+  // cut on the upper half (y >= 0) only. Reach 0.07: nothing gets to the valley. Far reach
+  // 0.35: the lower half, far from the line, moves onto it; the upper half does not get
+  // there (it may shift by a column towards it, to shorten the step between the halves).
+  Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
+  RefineCosts costs;
+  costs.stroke_lines = {{{0.1, 0, 0}, {0.1, 1, 0}}};
+  costs.stroke_radius = 0.3;
+  costs.max_distance = 0.07;
+  const std::vector<char> near = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  costs.far_distance = 0.35;
+  const std::vector<char> far = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  int near_moved = 0, lower_on_valley = 0, lower = 0;
+  for (int f = 0; f < s.mesh.face_count(); ++f) {
+    const double y = (s.mesh.V(s.mesh.F(f, 0), 1) + s.mesh.V(s.mesh.F(f, 1), 1) + s.mesh.V(s.mesh.F(f, 2), 1)) / 3;
+    const double x = s.centroid_x(f);
+    near_moved += near[f] != s.part[f] && std::abs(x - 0.1) > 0.17;
+    if (y > 0.2 && x > 0.25) EXPECT_EQ(far[f], s.part[f]) << "under the stroke, face " << f;
+    if (y < -0.5 && x > 0 && x < 0.4) ++lower, lower_on_valley += far[f] == (x > 0.3);
+  }
+  EXPECT_EQ(near_moved, 0);
+  EXPECT_EQ(lower_on_valley, lower);
+  // No stroke line at all: everywhere is far.
+  costs.stroke_lines.clear();
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.3));
+}
+
 TEST(Refine, NothingMovesWithoutBothSidesOutsideTheBand) {
   Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
   // The band holds every part face: no fixed face of the part is left to keep.

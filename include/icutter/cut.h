@@ -79,6 +79,7 @@ struct CutOptions {
   double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
+  double refine_far_reach = 1.0;       // x the same distance: RefineCosts::far_distance
   // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
   // their vertices lie closer than this x the same distance (a jump over a gap or a
   // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
@@ -156,6 +157,12 @@ struct RefineCosts {
   // Only faces within this distance of the first cut may move (0: the whole band): the
   // field is flat over much of a mesh, so its band alone can hold most of it.
   double max_distance = 0;
+  // Where the first cut runs far from every stroke line (behind the part, where the user
+  // drew nothing), faces may move up to this far from it instead; the reach blends from
+  // max_distance under a line to far_distance, by 1 - the nearness above at the cut face a
+  // face was reached from. 0 (or below max_distance): max_distance everywhere. There the
+  // field's isoline is least sure (a dead end takes the value at its mouth and tilts it).
+  double far_distance = 0;
 };
 
 // The part (#F mask over the segment's faces) moved to the cheapest cut nearby: a minimum

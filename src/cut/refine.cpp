@@ -154,13 +154,18 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   };
   const double reach2 =
       costs.max_distance > 0 ? costs.max_distance * costs.max_distance : std::numeric_limits<double>::infinity();
+  const double far_ratio = costs.max_distance > 0 ? std::max(1.0, costs.far_distance / costs.max_distance) : 1.0;
   std::vector<int> node(nf, -1), free_faces;
   std::vector<Eigen::Vector3d> origin;  // per free face: the centroid of the cut face it was reached from
+  std::vector<double> origin_reach2;    // and the squared reach there (RefineCosts::far_distance)
   auto add_seed = [&](int f) {
     if (node[f] >= 0 || !in_band(f)) return;
     bool on_cut = false;
     for_each_neighbour(f, [&](int g, int) { on_cut |= part[g] != part[f]; });
-    if (on_cut) node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f), origin.push_back(centroid(f));
+    if (!on_cut) return;
+    node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f), origin.push_back(centroid(f));
+    const double scale = far_ratio > 1 ? 1 + (far_ratio - 1) * (1 - stroke.nearness(origin.back())) : 1.0;
+    origin_reach2.push_back(reach2 * scale * scale);
   };
   if (near_cut) {
     for (int f : *near_cut) add_seed(f);
@@ -171,8 +176,10 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
     for_each_neighbour(free_faces[q], [&](int g, int) {
       if (node[g] >= 0 || !in_band(g)) return;
       const Eigen::Vector3d from = origin[q];
-      if ((centroid(g) - from).squaredNorm() > reach2) return;
+      const double from_reach2 = origin_reach2[q];
+      if ((centroid(g) - from).squaredNorm() > from_reach2) return;
       node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g), origin.push_back(from);
+      origin_reach2.push_back(from_reach2);
     });
   if (free_faces.empty()) return part;
 

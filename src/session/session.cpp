@@ -261,6 +261,7 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
     for (int v : stroke_vertices) costs.stroke_lines.push_back({mesh_.V.row(v).transpose()});
   costs.stroke_radius = options.refine_stroke_radius * pair_distance;
   costs.max_distance = options.refine_reach * pair_distance;
+  costs.far_distance = options.refine_far_reach * pair_distance;
   // The faces of the first cut: those on the edges its isoline crosses.
   std::vector<int> near_cut;
   for (const Polyline& line : result.cut)
