@@ -79,7 +79,9 @@ struct CutOptions {
   double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
-  double refine_far_reach = 1.0;       // x the same distance: RefineCosts::far_distance
+  // x the same distance: RefineCosts::far_distance; 0: refine_reach everywhere. 1 gains 0.2
+  // points on the benchmark but doubles the refine's time at a million vertices (README).
+  double refine_far_reach = 0;
   // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
   // their vertices lie closer than this x the same distance (a jump over a gap or a
   // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
