@@ -59,8 +59,8 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
               "For each failure of the default method, try every candidate isoline: did the choice or the field fail?");
   e->add_option("--report", c.report, "Write a Markdown report with plots and example images into this folder");
   e->add_option("--show", c.show,
-                "With --report: also render these cases, each model_human_segment_variant as the example images "
-                "are named (e.g. 367_7_5_0)")
+                "With --report: also render these cases, each model_human_segment_variant (the example image "
+                "bad_367_h7_s5_v0 is case 367_7_5_0)")
       ->delimiter(',')
       ->check([](const std::string& key) -> std::string {
         static const std::regex form(R"([0-9]+_[0-9]+_[0-9]+_[0-9]+)");
