@@ -184,9 +184,11 @@ TEST(Refine, OnlyFacesNearTheFirstCutMoveAndSeedsSpareTheScan) {
 
 TEST(Refine, BehindTheStrokeTheCutReachesFarther) {
   // A valley at x = 0.3, 0.2 from the first cut at x = 0.1; a stroke line along the first
-  // cut on the upper half (y >= 0) only. Reach 0.07: nothing gets to the valley. Far reach
-  // 0.35: the lower half, far from the line, moves onto it; the upper half does not get
-  // there (it may shift by a column towards it, to shorten the step between the halves).
+  // cut on the upper half (y >= 0) only. Reach 0.07: nothing gets to the valley. The band's
+  // middle (x = 0.2, where ties go) draws the cut to the reach's edge, so with a far reach of
+  // 0.35 the cut is made again: the lower half, far from the line, moves onto the valley;
+  // the upper half does not get there (it may shift by a column towards it, to shorten the
+  // step between the halves).
   Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
   RefineCosts costs;
   costs.stroke_lines = {{{0.1, 0, 0}, {0.1, 1, 0}}};
@@ -208,6 +210,18 @@ TEST(Refine, BehindTheStrokeTheCutReachesFarther) {
   // No stroke line at all: everywhere is far.
   costs.stroke_lines.clear();
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), s.right_of(0.3));
+  // A band centred on the first cut (x = 0.1): nothing draws the cut to the reach's edge,
+  // so it is not made again and the valley stays out of reach.
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.35, 0.75, costs), s.part);
+}
+
+// Regression (stop 14): on a tilted plane 1 - cos between face normals is rounding (1e-16),
+// and divided by its mean it made random edges look like deep creases: the cut wandered.
+TEST(Refine, ATiltedPlaneHasNoCreases) {
+  Sheet s([](double x, double y) { return 0.5 * x + 0.3 * y; });
+  RefineCosts costs;
+  costs.max_distance = 0.07;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.35, 0.75, costs), s.part);
 }
 
 TEST(Refine, NothingMovesWithoutBothSidesOutsideTheBand) {

@@ -79,9 +79,7 @@ struct CutOptions {
   double refine_stroke_pull = 0.9;     // RefineCosts::stroke_pull
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
-  // x the same distance: RefineCosts::far_distance; 0: refine_reach everywhere. 1 gains 0.2
-  // points on the benchmark but doubles the refine's time at a million vertices (README).
-  double refine_far_reach = 0;
+  double refine_far_reach = 1;         // x the same distance: RefineCosts::far_distance (0: none)
   // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
   // their vertices lie closer than this x the same distance (a jump over a gap or a
   // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
@@ -159,11 +157,13 @@ struct RefineCosts {
   // Only faces within this distance of the first cut may move (0: the whole band): the
   // field is flat over much of a mesh, so its band alone can hold most of it.
   double max_distance = 0;
-  // Where the first cut runs far from every stroke line (behind the part, where the user
-  // drew nothing), faces may move up to this far from it instead; the reach blends from
-  // max_distance under a line to far_distance, by 1 - the nearness above at the cut face a
-  // face was reached from. 0 (or below max_distance): max_distance everywhere. There the
-  // field's isoline is least sure (a dead end takes the value at its mouth and tilts it).
+  // When the cheapest cut within max_distance runs against that limit (it moved onto a face
+  // next to a band face the reach left out: it would have gone on), the cut is made again
+  // with the reach blended from max_distance under the stroke lines to far_distance away
+  // from them, by 1 - the nearness above at the cut face a face was reached from. There,
+  // behind the part where the user drew nothing, the field's isoline is least sure (a dead
+  // end takes the value at its mouth and tilts it). 0 (or up to max_distance): one pass,
+  // max_distance everywhere.
   double far_distance = 0;
 };
 

@@ -125,10 +125,15 @@ Eigen::Vector3d face_normal(const Mesh& mesh, const MeshGeometry& geometry, int 
 
 }  // namespace
 
-std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
+namespace {
+
+// One minimum cut. far: the reach blends to costs.far_distance away from the stroke (else
+// it is max_distance everywhere). pressed (optional): set when the cut runs along a face in
+// the band that the reach left out, i.e. it would have gone on farther.
+std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
-                              std::vector<int>* moved_faces) {
+                              std::vector<int>* moved_faces, bool far, bool* pressed) {
   const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
   const StrokeGrid stroke(costs.stroke_lines, costs.stroke_radius);
   const EdgeTopology& topology = geometry.topology;
@@ -154,7 +159,8 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   };
   const double reach2 =
       costs.max_distance > 0 ? costs.max_distance * costs.max_distance : std::numeric_limits<double>::infinity();
-  const double far_ratio = costs.max_distance > 0 ? std::max(1.0, costs.far_distance / costs.max_distance) : 1.0;
+  const double far_ratio = far && costs.max_distance > 0 ? std::max(1.0, costs.far_distance / costs.max_distance) : 1.0;
+  std::vector<char> beyond(pressed ? nf : 0, 0);  // in the band, left out by the reach
   std::vector<int> node(nf, -1), free_faces;
   std::vector<Eigen::Vector3d> origin;  // per free face: the centroid of the cut face it was reached from
   std::vector<double> origin_reach2;    // and the squared reach there (RefineCosts::far_distance)
@@ -177,7 +183,10 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
       if (node[g] >= 0 || !in_band(g)) return;
       const Eigen::Vector3d from = origin[q];
       const double from_reach2 = origin_reach2[q];
-      if ((centroid(g) - from).squaredNorm() > from_reach2) return;
+      if ((centroid(g) - from).squaredNorm() > from_reach2) {
+        if (pressed) beyond[g] = 1;
+        return;
+      }
       node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g), origin.push_back(from);
       origin_reach2.push_back(from_reach2);
     });
@@ -193,6 +202,7 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   struct Link {
     int f, g;  // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
     double length, d, near;
+    bool wall = false;  // g is fixed only because the reach left it out
   };
   // Two parallel passes over the free faces: how many links each has, then the links in
   // place (the order and so the sums are those of one serial pass).
@@ -214,12 +224,16 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
       if (!counts_as_link(f, g)) return;
       const Eigen::Vector3d ng = face_normal(mesh, geometry, g);
       const bool concave = (centroid(g) - cf).dot(nf_) > 0;
-      const double d = (concave ? 1.0 : convex_weight) * (1 - std::clamp(nf_.dot(ng), -1.0, 1.0));
+      // 1 - cos of an angle under about 0.003 degrees is rounding, not a crease: on a tilted
+      // plane it would be divided by a mean of rounding and make random edges cheap.
+      const double bend = 1 - std::clamp(nf_.dot(ng), -1.0, 1.0);
+      const double d = bend < 1e-9 ? 0.0 : (concave ? 1.0 : convex_weight) * bend;
       const Eigen::Vector3d a = mesh.V.row(topology.edges(e, 0)), b = mesh.V.row(topology.edges(e, 1));
       const double length = (a - b).norm();
       const double near = stroke_pull > 0 ? stroke.nearness((a + b) / 2) : 0;
       const double off = half_width > 0 ? std::min(1.0, std::abs((value(f) + value(g)) / 2 - middle) / half_width) : 0;
-      links[slot++] = {f, node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d, near};
+      links[slot++] = {f,    node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d,
+                       near, node[g] < 0 && pressed && beyond[g]};
     });
   });
   double d_sum = 0;
@@ -264,8 +278,25 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
   std::vector<char> refined = part;
   for (int i = 0; i < n; ++i)  // black: in the source's tree
     if (touches[find(i)] == 3) refined[free_faces[i]] = g[i].color == boost::black_color;
+  if (pressed)
+    for (const Link& l : links)
+      if (l.wall && refined[l.f] != (l.g == -1) && part[l.f] == (l.g == -1)) *pressed = true;  // moved to it
   if (moved_faces) *moved_faces = std::move(free_faces);
   return refined;
+}
+
+}  // namespace
+
+std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
+                              const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
+                              double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
+                              std::vector<int>* moved_faces) {
+  const bool two_passes = costs.max_distance > 0 && costs.far_distance > costs.max_distance;
+  bool pressed = false;
+  std::vector<char> refined = refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut,
+                                          moved_faces, false, two_passes ? &pressed : nullptr);
+  if (!pressed) return refined;
+  return refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut, moved_faces, true, nullptr);
 }
 
 std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,

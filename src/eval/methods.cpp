@@ -99,10 +99,10 @@ const MethodTable& methods() {
     add("refine-crease-linear",
         "[choice] Katz and Tal's crease cost length / (1 + d / mean d) (stop 12's), not to the power 0.25",
         [](EvalMethod& x) { x.cut.refine_crease_power = 1; });
-    add("refine-far-reach-1",
-        "[choice] where no stroke runs the cut may move up to one pair distance, not half (slower: the band holds "
-        "four times the faces there)",
-        [](EvalMethod& x) { x.cut.refine_far_reach = 1; });
+    add("refine-reach-uniform",
+        "[choice] the cut moves at most half a pair distance everywhere, never made again with the far reach "
+        "(stop 13's)",
+        [](EvalMethod& x) { x.cut.refine_far_reach = 0; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",
