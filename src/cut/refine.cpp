@@ -123,10 +123,6 @@ Eigen::Vector3d face_normal(const Mesh& mesh, const MeshGeometry& geometry, int 
   return n;
 }
 
-}  // namespace
-
-namespace {
-
 // One minimum cut. far: the reach blends to costs.far_distance away from the stroke (else
 // it is max_distance everywhere). pressed (optional): set when the cut runs along a face in
 // the band that the reach left out, i.e. it would have gone on farther.

@@ -229,17 +229,21 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
   for (std::size_t i : distinct_categories(results.cases, good, 3)) examples.push_back({i, "good"});
   for (std::size_t i : distinct_categories(results.cases, bad, 6)) examples.push_back({i, "bad"});
   for (std::size_t i : distinct_categories(results.cases, near, 4)) examples.push_back({i, "near"});
-  // Asked for: the cases EvalOptions::show names.
+  // Asked for: the cases EvalOptions::show names, through one index of every case's key.
   std::vector<std::string> not_found;
-  for (const std::string& key : options.show) {
-    bool found = false;
-    for (std::size_t i = 0; i < results.cases.size() && !found; ++i) {
+  if (!options.show.empty()) {
+    std::map<std::string, std::size_t> by_key;
+    for (std::size_t i = 0; i < results.cases.size(); ++i) {
       const StrokeCase& c = results.cases[i];
-      if (key == std::to_string(c.model) + "_" + std::to_string(c.human) + "_" + std::to_string(c.label) + "_" +
-                     std::to_string(c.variant))
-        examples.push_back({i, "asked"}), found = true;
+      by_key.emplace(std::to_string(c.model) + "_" + std::to_string(c.human) + "_" + std::to_string(c.label) + "_" +
+                         std::to_string(c.variant),
+                     i);
     }
-    if (!found) not_found.push_back(key);
+    for (const std::string& key : options.show)
+      if (auto it = by_key.find(key); it != by_key.end())
+        examples.push_back({it->second, "asked"});
+      else
+        not_found.push_back(key);
   }
   // Versus: the default fails where another method succeeds, by the largest IoU gap.
   std::vector<std::pair<double, std::size_t>> gaps;
