@@ -263,6 +263,7 @@ TEST(Candidates, NearnessToTheStrokeScalesTheScore) {
     EXPECT_GT(c.part_fraction, 0.0);
     EXPECT_LE(c.part_fraction, 0.5);
     EXPECT_DOUBLE_EQ(c.score, c.centerness * c.concaveness * std::pow(c.near_stroke, defaults.near_power) *
+                                  std::pow(c.stroke_coverage, defaults.coverage_power) *
                                   std::pow(c.part_fraction, defaults.part_power));
   }
   EXPECT_GT(near, 0);
@@ -271,6 +272,60 @@ TEST(Candidates, NearnessToTheStrokeScalesTheScore) {
   paper.near_stroke = false;
   for (const auto& c : isoline_candidates(s.mesh, g, f, s.all, pairs, paper, nullptr, stroke))
     EXPECT_EQ(c.near_stroke, 1.0);
+}
+
+// The stroke along the front half of the equator only (x > 0): an isoline near the equator
+// runs near the stroke for half its length (near_stroke about 0.5) but follows all of the
+// stroke (coverage 1); an isoline far from it covers none of it. With a second stroke line
+// at z = 0.6, the equator's isolines cover about half of the stroke. coverage_power 0: every
+// coverage is 1 and the score is stop 14's.
+TEST(Candidates, CoverageOfTheStrokeScalesTheScore) {
+  SphereField s;
+  MeshGeometry g = compute_geometry(s.mesh);
+  const Eigen::VectorXd f = (s.field.array() + 1) / 2;
+  std::vector<VertexPair> pairs;
+  std::vector<int> front, high;
+  int south = 0;
+  for (int v = 0; v < s.mesh.vertex_count(); ++v) south = s.mesh.V(v, 2) < s.mesh.V(south, 2) ? v : south;
+  for (int v = 0; v < s.mesh.vertex_count(); ++v) {
+    const double x = s.mesh.V(v, 0), z = s.mesh.V(v, 2);
+    if (std::abs(z) < 0.03 && x > 0.05) front.push_back(v);
+    if (std::abs(z - 0.6) < 0.03 && x > 0.05) high.push_back(v);
+    if (z > 0.99) pairs.push_back({v, south, 1.0});
+  }
+  ASSERT_GT(front.size(), 10u);
+  ASSERT_GT(high.size(), 5u);
+  CutOptions options;
+  options.near_radius = 0.08 / median_pair_distance(s.mesh, pairs);  // 0.08 on the sphere
+  int at_equator = 0;
+  for (const auto& c : isoline_candidates(s.mesh, g, f, s.all, pairs, options, nullptr, front)) {
+    if (!c.valid) continue;
+    const double z = 2 * c.value - 1;
+    if (std::abs(z) < 0.02) {
+      EXPECT_NEAR(c.near_stroke, 0.5, 0.1) << z;
+      EXPECT_GT(c.stroke_coverage, 0.95) << z;
+      ++at_equator;
+    }
+    if (std::abs(z) > 0.3) EXPECT_EQ(c.stroke_coverage, 0.0) << z;
+  }
+  EXPECT_GT(at_equator, 0);
+  std::vector<int> both = front;
+  both.insert(both.end(), high.begin(), high.end());
+  const double expected = double(front.size()) / both.size();
+  at_equator = 0;
+  for (const auto& c : isoline_candidates(s.mesh, g, f, s.all, pairs, options, nullptr, both))
+    if (c.valid && std::abs(2 * c.value - 1) < 0.02) {
+      EXPECT_NEAR(c.stroke_coverage, expected, 0.05);
+      ++at_equator;
+    }
+  EXPECT_GT(at_equator, 0);
+  options.coverage_power = 0;
+  for (const auto& c : isoline_candidates(s.mesh, g, f, s.all, pairs, options, nullptr, front)) {
+    EXPECT_EQ(c.stroke_coverage, 1.0);
+    if (c.valid)
+      EXPECT_DOUBLE_EQ(c.score, c.centerness * c.concaveness * std::pow(c.near_stroke, options.near_power) *
+                                    std::pow(c.part_fraction, options.part_power));
+  }
 }
 
 // On a sphere, the height z is uniform by area (Archimedes): a field a + b z has its

@@ -24,8 +24,10 @@ struct Sheet {
     all.assign(mesh.face_count(), 1);
     part = right_of(0.1);
   }
-  double centroid_x(int f) const {
-    return (mesh.V(mesh.F(f, 0), 0) + mesh.V(mesh.F(f, 1), 0) + mesh.V(mesh.F(f, 2), 0)) / 3;
+  double centroid_x(int f) const { return centroid(f, 0); }
+  double centroid_y(int f) const { return centroid(f, 1); }
+  double centroid(int f, int axis) const {
+    return (mesh.V(mesh.F(f, 0), axis) + mesh.V(mesh.F(f, 1), axis) + mesh.V(mesh.F(f, 2), axis)) / 3;
   }
   std::vector<char> right_of(double x) const {
     std::vector<char> mask(mesh.face_count(), 0);
@@ -199,8 +201,7 @@ TEST(Refine, BehindTheStrokeTheCutReachesFarther) {
   const std::vector<char> far = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
   int near_moved = 0, lower_on_valley = 0, lower = 0;
   for (int f = 0; f < s.mesh.face_count(); ++f) {
-    const double y = (s.mesh.V(s.mesh.F(f, 0), 1) + s.mesh.V(s.mesh.F(f, 1), 1) + s.mesh.V(s.mesh.F(f, 2), 1)) / 3;
-    const double x = s.centroid_x(f);
+    const double x = s.centroid_x(f), y = s.centroid_y(f);
     near_moved += near[f] != s.part[f] && std::abs(x - 0.1) > 0.17;
     if (y > 0.2 && x > 0.25) EXPECT_EQ(far[f], s.part[f]) << "under the stroke, face " << f;
     if (y < -0.5 && x > 0 && x < 0.4) ++lower, lower_on_valley += far[f] == (x > 0.3);
@@ -213,6 +214,74 @@ TEST(Refine, BehindTheStrokeTheCutReachesFarther) {
   // A band centred on the first cut (x = 0.1): nothing draws the cut to the reach's edge,
   // so it is not made again and the valley stays out of reach.
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.35, 0.75, costs), s.part);
+}
+
+// A valley at x = 0.3 and a stroke line along the first cut (x = 0.1) on its upper 60%
+// only. Without a plane the lower half, far from the line, moves onto the valley; with the
+// drawn cut's plane x = 0.1 it stays there too, and the upper half stays under the line
+// either way. A plane normal that is not of unit length, or no pull, is no plane.
+TEST(Refine, BehindTheStrokeTheCutStaysInThePlaneOfTheDrawnCut) {
+  Sheet s([](double x, double) { return 0.5 * std::abs(x - 0.3); });
+  RefineCosts costs;
+  costs.crease_power = CutOptions{}.refine_crease_power;
+  costs.stroke_lines = {{{0.1, -0.2, 0.1}, {0.1, 1, 0.1}}};  // on the surface
+  costs.stroke_radius = 0.1;
+  costs.stroke_pull = 0.9;
+  const std::vector<char> free_lower = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  costs.plane_point = {0.1, 0.6, 0.1};
+  costs.plane_normal = {1, 0, 0};
+  costs.plane_radius = 0.05;
+  costs.plane_pull = 0.9;
+  const std::vector<char> planar = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  int lower = 0, lower_on_valley = 0, lower_on_plane = 0;
+  for (int f = 0; f < s.mesh.face_count(); ++f) {
+    const double x = s.centroid_x(f), y = s.centroid_y(f);
+    if (y > 0.2) {
+      EXPECT_EQ(free_lower[f], s.part[f]) << "under the stroke, face " << f;
+      EXPECT_EQ(planar[f], s.part[f]) << "under the stroke, face " << f;
+    }
+    if (y < -0.5 && x > -0.2 && x < 0.6)
+      ++lower, lower_on_valley += free_lower[f] == (x > 0.3), lower_on_plane += planar[f] == (x > 0.1);
+  }
+  EXPECT_EQ(lower_on_valley, lower);
+  EXPECT_EQ(lower_on_plane, lower);
+  costs.plane_normal = {2, 0, 0};
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), free_lower);
+  costs.plane_normal = {1, 0, 0};
+  costs.plane_pull = 0;
+  EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), free_lower);
+}
+
+// The plane of a half loop drawn round a tube along z (points at z = 1, x >= 0) with pairs
+// across it along z: the plane z = 1. A straight stroke has no plane of its own, so the
+// pairs give it. Pairs along the stroke, pairs that cancel, or fewer than two points: none.
+TEST(StrokePlane, HoldsTheStrokeAndCrossesItAlongThePairs) {
+  Mesh mesh;
+  mesh.V.resize(6, 3);
+  mesh.V << 0, 0, 0.8, 0, 0, 1.2, 1, 0, 0.8, 1, 0, 1.2, 0, 1, 1, 0, 2, 1;
+  mesh.F.resize(0, 3);
+  std::vector<std::vector<Eigen::Vector3d>> arc(1);
+  for (int k = 0; k <= 8; ++k) {
+    const double a = M_PI * (k / 8.0 - 0.5);
+    arc[0].push_back({std::cos(a), std::sin(a), 1.0});
+  }
+  const std::vector<VertexPair> across = {{1, 0, 1.0}, {3, 2, 1.0}};
+  Eigen::Vector3d point, normal;
+  ASSERT_TRUE(stroke_plane(mesh, arc, across, point, normal));
+  EXPECT_NEAR(point.z(), 1.0, 1e-12);
+  EXPECT_NEAR(std::abs(normal.z()), 1.0, 1e-9);
+  EXPECT_GT(normal.z(), 0);  // from T_b to T_f
+  const std::vector<std::vector<Eigen::Vector3d>> straight = {{{0, -1, 1}, {0, 0, 1}}, {{0, 1, 1}}};
+  ASSERT_TRUE(stroke_plane(mesh, straight, across, point, normal));
+  EXPECT_NEAR(normal.z(), 1.0, 1e-9);
+  EXPECT_NEAR(point.y(), 0.0, 1e-12);
+  const std::vector<VertexPair> along = {{5, 4, 1.0}}, cancelling = {{1, 0, 1.0}, {0, 1, 1.0}};
+  EXPECT_FALSE(stroke_plane(mesh, straight, along, point, normal));
+  EXPECT_FALSE(stroke_plane(mesh, straight, cancelling, point, normal));
+  EXPECT_FALSE(stroke_plane(mesh, {{{0, 0, 1}}}, across, point, normal));
+  EXPECT_FALSE(stroke_plane(mesh, {{{0, 0, 1}, {0, 0, 1}}}, across, point, normal));  // one point twice
+  const double nan = std::nan("");
+  EXPECT_FALSE(stroke_plane(mesh, {{{nan, 0, 1}, {0, 0, 1}}}, across, point, normal));
 }
 
 // Regression (stop 14): on a tilted plane 1 - cos between face normals is rounding (1e-16),

@@ -59,6 +59,10 @@ struct CutOptions {
   bool near_stroke = true;
   double near_radius = 0.5;
   double near_power = 2;
+  // Ours: Omega_i is also multiplied by coverage^coverage_power, coverage being the fraction of
+  // the stroke points T_i within near_radius of the isoline: nearness alone favours a short
+  // loop beside part of the stroke over the loop along all of it. 0: no such factor. [choice]
+  double coverage_power = 2;
   // Ours: Omega_i is also multiplied by p^part_power, p the smaller side's share of the
   // segment's triangles, so that a small loop around a few pair vertices is no cut.
   // 0: no such factor (the paper's).
@@ -80,6 +84,10 @@ struct CutOptions {
   double refine_stroke_radius = 0.25;  // x the pairs' median T_f-T_b distance: RefineCosts::stroke_radius
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
   double refine_far_reach = 1;         // x the same distance: RefineCosts::far_distance (0: none)
+  // Behind the part: the pull to the plane of the drawn cut (stroke_plane) and its radius (x
+  // the same distance): RefineCosts::plane_pull, plane_radius. 0: no such pull. [choice]
+  double refine_plane_pull = 0.3;
+  double refine_plane_radius = 1;
   // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
   // their vertices lie closer than this x the same distance (a jump over a gap or a
   // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
@@ -96,9 +104,10 @@ struct IsolineCandidate {
   double concaveness = 0;     // Gamma_i
   double score = 0;           // Omega_i
   int foreground_in_region = 0;
-  int pairs_separated = 0;   // pairs with T_f in the region and T_b outside it
-  double near_stroke = 1;    // fraction of the boundary's length near the stroke (CutOptions)
-  double part_fraction = 1;  // the smaller side's share of the segment's triangles
+  int pairs_separated = 0;     // pairs with T_f in the region and T_b outside it
+  double near_stroke = 1;      // fraction of the boundary's length near the stroke (CutOptions)
+  double stroke_coverage = 1;  // fraction of the stroke points near the boundary (CutOptions)
+  double part_fraction = 1;    // the smaller side's share of the segment's triangles
   // The chosen region of {F >= value} (region rule): boundary, length, face_count and
   // first_face; its face list only after fill_region_faces.
   LevelRegion region;
@@ -165,7 +174,24 @@ struct RefineCosts {
   // end takes the value at its mouth and tilts it). 0 (or up to max_distance): one pass,
   // max_distance everywhere.
   double far_distance = 0;
+  // Away from the stroke lines (by 1 - their nearness), cutting at distance r from this
+  // plane costs a factor 1 - plane_pull exp(-r^2 / plane_radius^2) less (where the stroke's
+  // pull gives more, that instead): behind the part, where no stroke runs, the cut goes on
+  // in the plane of the cut the user drew (stroke_plane) rather than sliding to where the
+  // part is thinner. plane_normal not of unit length, or plane_pull 0: no such pull.
+  Eigen::Vector3d plane_point = Eigen::Vector3d::Zero(), plane_normal = Eigen::Vector3d::Zero();
+  double plane_radius = 0;
+  double plane_pull = 0;  // in [0, 1]
 };
+
+// The plane of the drawn cut, for RefineCosts: through the stroke lines' centroid, holding
+// their main direction (the points' principal axis), with the normal the pairs' mean unit
+// T_b -> T_f direction less its part along that axis (the way across the cut: along a
+// limb's axis). The pairs fix the plane where the lines alone do not (a straight stroke).
+// Returns false (and sets nothing) for fewer than two distinct finite points, or when the
+// pairs' directions cancel out or run along the stroke.
+bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
+                  const std::vector<VertexPair>& pairs, Eigen::Vector3d& point, Eigen::Vector3d& normal);
 
 // The part (#F mask over the segment's faces) moved to the cheapest cut nearby: a minimum
 // cut of the triangles' dual graph (Boykov-Kolmogorov max-flow, Boost.Graph) over the

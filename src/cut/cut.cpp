@@ -50,6 +50,26 @@ double length_near(const std::vector<Polyline>& lines, const Mesh& mesh, const s
   return total > 0 ? near / total : 0;
 }
 
+// The fraction of `points` (mesh vertices) within `radius` of a segment midpoint of the
+// lines: how much of the stroke the lines follow. O(segments x points).
+double points_near(const std::vector<Polyline>& lines, const Mesh& mesh, const std::vector<int>& points,
+                   double radius) {
+  if (points.empty()) return 0;
+  std::vector<Eigen::Vector3d> midpoints;
+  for (const Polyline& line : lines) {
+    const std::size_t n = line.points.size();
+    for (std::size_t k = 0; k + 1 < n + (line.closed && n > 2 ? 1 : 0); ++k)
+      midpoints.push_back((line.points[k].position + line.points[(k + 1) % n].position) / 2);
+  }
+  int near = 0;
+  for (int v : points) {
+    const Eigen::Vector3d x = mesh.V.row(v).transpose();
+    near += std::any_of(midpoints.begin(), midpoints.end(),
+                        [&](const Eigen::Vector3d& m) { return (m - x).squaredNorm() <= radius * radius; });
+  }
+  return double(near) / points.size();
+}
+
 }  // namespace
 
 std::pair<double, double> isovalue_range(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
@@ -177,7 +197,11 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::MajorityForeground && 2 * c.foreground_in_region < required) c.valid = false;
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
-    if (near_radius > 0) c.near_stroke = length_near(c.region.boundary, mesh, stroke_vertices, near_radius);
+    if (near_radius > 0) {
+      c.near_stroke = length_near(c.region.boundary, mesh, stroke_vertices, near_radius);
+      if (options.coverage_power > 0)
+        c.stroke_coverage = points_near(c.region.boundary, mesh, stroke_vertices, near_radius);
+    }
     c.part_fraction =
         double(std::min(c.region.face_count, segment_face_count - c.region.face_count)) / segment_face_count;
     std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
@@ -193,6 +217,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (!c.valid) continue;
     c.score = c.centerness * c.concaveness;
     if (near_radius > 0) c.score *= std::pow(c.near_stroke, options.near_power);
+    if (near_radius > 0 && options.coverage_power > 0) c.score *= std::pow(c.stroke_coverage, options.coverage_power);
     if (options.part_power > 0) c.score *= std::pow(c.part_fraction, options.part_power);
   }
   return candidates;

@@ -1,5 +1,6 @@
 // The chosen cut snapped to the mesh's creases near it: a minimum cut of the triangles'
 // dual graph in a band of the field around the chosen isoline (cut.h, refine_part).
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -131,6 +132,9 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
                               std::vector<int>* moved_faces, bool far, bool* pressed) {
   const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
+  const bool has_plane = costs.plane_normal.allFinite() && std::abs(costs.plane_normal.norm() - 1) < 1e-6 &&
+                         costs.plane_point.allFinite() && costs.plane_radius > 0;
+  const double plane_pull = has_plane ? std::clamp(costs.plane_pull, 0.0, 1.0) : 0.0;
   const StrokeGrid stroke(costs.stroke_lines, costs.stroke_radius);
   const EdgeTopology& topology = geometry.topology;
   const int nf = mesh.face_count();
@@ -196,9 +200,9 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   constexpr double tie_bias = 0.01;
   const double middle = (lo + hi) / 2, half_width = (hi - lo) / 2;
   struct Link {
-    int f, g;  // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
-    double length, d, near;
-    bool wall = false;  // g is fixed only because the reach left it out
+    int f, g;                       // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
+    double length, d, near, plane;  // plane: nearness to RefineCosts' plane
+    bool wall = false;              // g is fixed only because the reach left it out
   };
   // Two parallel passes over the free faces: how many links each has, then the links in
   // place (the order and so the sums are those of one serial pass).
@@ -226,10 +230,15 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
       const double d = bend < 1e-9 ? 0.0 : (concave ? 1.0 : convex_weight) * bend;
       const Eigen::Vector3d a = mesh.V.row(topology.edges(e, 0)), b = mesh.V.row(topology.edges(e, 1));
       const double length = (a - b).norm();
-      const double near = stroke_pull > 0 ? stroke.nearness((a + b) / 2) : 0;
+      const double near = stroke_pull > 0 || plane_pull > 0 ? stroke.nearness((a + b) / 2) : 0;
+      double plane = 0;
+      if (plane_pull > 0) {
+        const double r = (a + b - 2 * costs.plane_point).dot(costs.plane_normal) / 2;
+        plane = std::exp(-r * r / (costs.plane_radius * costs.plane_radius));
+      }
       const double off = half_width > 0 ? std::min(1.0, std::abs((value(f) + value(g)) / 2 - middle) / half_width) : 0;
-      links[slot++] = {f,    node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d,
-                       near, node[g] < 0 && pressed && beyond[g]};
+      links[slot++] = {f,     node[g] >= 0 ? g : (part[g] ? -1 : -2), length * (1 + tie_bias * off), d, near,
+                       plane, node[g] < 0 && pressed && beyond[g]};
     });
   });
   double d_sum = 0;
@@ -259,7 +268,8 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   FlowGraph g(n + 2);
   for (const Link& l : links) {
     const double crease = d_mean > 0 && l.d > 0 ? std::pow(l.d / d_mean, costs.crease_power) : 0;
-    const double capacity = (1 - stroke_pull * l.near) * l.length / (1 + crease);
+    const double discount = std::max(stroke_pull * l.near, plane_pull * (1 - l.near) * l.plane);
+    const double capacity = (1 - discount) * l.length / (1 + crease);
     if (l.g >= 0)
       add_arc_pair(g, node[l.f], node[l.g], capacity, capacity);
     else if (l.g == -1)
@@ -282,6 +292,38 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
 }
 
 }  // namespace
+
+bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
+                  const std::vector<VertexPair>& pairs, Eigen::Vector3d& point, Eigen::Vector3d& normal) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (const std::vector<Eigen::Vector3d>& line : stroke_lines)
+    for (const Eigen::Vector3d& p : line)
+      if (p.allFinite()) centre += p, ++count;
+  if (count < 2) return false;
+  centre /= count;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const std::vector<Eigen::Vector3d>& line : stroke_lines)
+    for (const Eigen::Vector3d& p : line)
+      if (p.allFinite()) scatter += (p - centre) * (p - centre).transpose();
+  if (!(scatter.trace() > 0) || !scatter.allFinite()) return false;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  const Eigen::Vector3d along = eigen.eigenvectors().col(2);  // the largest eigenvalue's
+  Eigen::Vector3d across = Eigen::Vector3d::Zero();
+  for (const VertexPair& pair : pairs) {
+    if (pair.foreground < 0 || pair.background < 0 || pair.foreground >= mesh.vertex_count() ||
+        pair.background >= mesh.vertex_count())
+      continue;
+    const Eigen::Vector3d d = (mesh.V.row(pair.foreground) - mesh.V.row(pair.background)).transpose();
+    if (const double length = d.norm(); length > 0 && std::isfinite(length)) across += d / length;
+  }
+  across -= across.dot(along) * along;
+  // Cancelled out: less than a thousandth of the pairs' directions agree across the stroke.
+  if (!(across.norm() > 1e-3 * std::max<std::size_t>(1, pairs.size()))) return false;
+  point = centre;
+  normal = across.normalized();
+  return true;
+}
 
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,

@@ -70,6 +70,8 @@ const MethodTable& methods() {
           x.cut.near_power = 1;
         });
     add("k-gamma-paper", "[choice] the paper's k_gamma = 5", [](EvalMethod& x) { x.cut.k_gamma = 5; });
+    add("no-stroke-coverage", "[choice] no stroke coverage factor in Omega_i (stop 14's)",
+        [](EvalMethod& x) { x.cut.coverage_power = 0; });
     add("no-part-size", "[choice] no part size factor in Omega_i", [](EvalMethod& x) { x.cut.part_power = 0; });
     add("near-linear", "[choice] nearness factor to the power 1, radius 1", [](EvalMethod& x) {
       x.cut.near_power = 1;
@@ -103,6 +105,12 @@ const MethodTable& methods() {
         "[choice] the cut moves at most half a pair distance everywhere, never made again with the far reach "
         "(stop 13's)",
         [](EvalMethod& x) { x.cut.refine_far_reach = 0; });
+    add("refine-no-plane", "[choice] no pull to the plane of the drawn cut behind the part (stop 14's)",
+        [](EvalMethod& x) { x.cut.refine_plane_pull = 0; });
+    add("stop14", "stop 14's defaults: no stroke coverage factor, no pull to the drawn cut's plane", [](EvalMethod& x) {
+      x.cut.coverage_power = 0;
+      x.cut.refine_plane_pull = 0;
+    });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",

@@ -175,6 +175,7 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
                         {"mean_kmin", c.mean_curvature},
                         {"concaveness", c.concaveness},
                         {"near_stroke", c.near_stroke},
+                        {"stroke_coverage", c.stroke_coverage},
                         {"part_fraction", c.part_fraction},
                         {"score", c.score},
                         {"length", c.region.length}});

@@ -262,6 +262,11 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
   costs.stroke_radius = options.refine_stroke_radius * pair_distance;
   costs.max_distance = options.refine_reach * pair_distance;
   costs.far_distance = options.refine_far_reach * pair_distance;
+  if (options.refine_plane_pull > 0 &&
+      stroke_plane(mesh_, costs.stroke_lines, result.pairs, costs.plane_point, costs.plane_normal)) {
+    costs.plane_pull = options.refine_plane_pull;
+    costs.plane_radius = options.refine_plane_radius * pair_distance;
+  }
   // The faces of the first cut: those on the edges its isoline crosses.
   std::vector<int> near_cut;
   for (const Polyline& line : result.cut)
