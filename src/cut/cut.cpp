@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
+
+#include "grid_cell.h"
 
 namespace icutter {
 
@@ -28,47 +31,65 @@ void relative_concaveness(std::vector<IsolineCandidate>& candidates, const std::
   }
 }
 
-// The fraction of the lines' length whose segments have their midpoint within `radius` of
-// one of `points` (mesh vertices). O(segments x points).
-double length_near(const std::vector<Polyline>& lines, const Mesh& mesh, const std::vector<int>& points,
-                   double radius) {
-  double near = 0, total = 0;
-  for (const Polyline& line : lines) {
-    const std::size_t n = line.points.size();
-    for (std::size_t k = 0; k + 1 < n + (line.closed && n > 2 ? 1 : 0); ++k) {
-      const Eigen::Vector3d a = line.points[k].position, b = line.points[(k + 1) % n].position;
-      const Eigen::Vector3d mid = (a + b) / 2;
-      const double length = (b - a).norm();
-      total += length;
-      for (int v : points)
-        if ((mesh.V.row(v).transpose() - mid).squaredNorm() <= radius * radius) {
-          near += length;
-          break;
-        }
+// How an isoline lies along the stroke points T_i (mesh vertices): the fraction of its
+// length whose segments have their midpoint within `radius` of a point (near_stroke), and
+// the fraction of the points within `radius` of a segment midpoint (stroke_coverage). The
+// points sit in a hash grid of cells `radius` wide, so that each midpoint looks at the
+// points of 27 cells: O(segments x points nearby) instead of O(segments x points).
+class StrokeNearness {
+ public:
+  StrokeNearness(const Mesh& mesh, const std::vector<int>& points, double radius) : radius_(radius) {
+    if (!(radius > 0)) return;
+    for (int v : points) {
+      const Eigen::Vector3d p = mesh.V.row(v).transpose();
+      if (!p.allFinite()) continue;
+      cells_[detail::grid_key(detail::grid_cell(p, radius))].push_back(static_cast<int>(points_.size()));
+      points_.push_back(p);
     }
+    total_points_ = points.size();
   }
-  return total > 0 ? near / total : 0;
-}
+  // {near_stroke, stroke_coverage} of the lines; {0, 0} without points.
+  std::pair<double, double> measure(const std::vector<Polyline>& lines) {
+    if (points_.empty()) return {0.0, 0.0};
+    ++stamp_;
+    covered_.resize(points_.size(), 0);
+    double near = 0, total = 0;
+    int covered = 0;
+    for (const Polyline& line : lines) {
+      const std::size_t n = line.points.size();
+      for (std::size_t k = 0; k + 1 < n + (line.closed && n > 2 ? 1 : 0); ++k) {
+        const Eigen::Vector3d a = line.points[k].position, b = line.points[(k + 1) % n].position;
+        const Eigen::Vector3d mid = (a + b) / 2;
+        const double length = (b - a).norm();
+        total += length;
+        if (!mid.allFinite()) continue;
+        bool is_near = false;
+        const Eigen::Vector3i c = detail::grid_cell(mid, radius_);
+        for (int i = -1; i <= 1; ++i)
+          for (int j = -1; j <= 1; ++j)
+            for (int l = -1; l <= 1; ++l) {
+              const auto it = cells_.find(detail::grid_key(c + Eigen::Vector3i(i, j, l)));
+              if (it == cells_.end()) continue;
+              for (int q : it->second)
+                if ((points_[q] - mid).squaredNorm() <= radius_ * radius_) {
+                  is_near = true;
+                  if (covered_[q] != stamp_) covered_[q] = stamp_, ++covered;
+                }
+            }
+        if (is_near) near += length;
+      }
+    }
+    return {total > 0 ? near / total : 0.0, double(covered) / total_points_};
+  }
 
-// The fraction of `points` (mesh vertices) within `radius` of a segment midpoint of the
-// lines: how much of the stroke the lines follow. O(segments x points).
-double points_near(const std::vector<Polyline>& lines, const Mesh& mesh, const std::vector<int>& points,
-                   double radius) {
-  if (points.empty()) return 0;
-  std::vector<Eigen::Vector3d> midpoints;
-  for (const Polyline& line : lines) {
-    const std::size_t n = line.points.size();
-    for (std::size_t k = 0; k + 1 < n + (line.closed && n > 2 ? 1 : 0); ++k)
-      midpoints.push_back((line.points[k].position + line.points[(k + 1) % n].position) / 2);
-  }
-  int near = 0;
-  for (int v : points) {
-    const Eigen::Vector3d x = mesh.V.row(v).transpose();
-    near += std::any_of(midpoints.begin(), midpoints.end(),
-                        [&](const Eigen::Vector3d& m) { return (m - x).squaredNorm() <= radius * radius; });
-  }
-  return double(near) / points.size();
-}
+ private:
+  double radius_;
+  std::vector<Eigen::Vector3d> points_;
+  std::unordered_map<std::uint64_t, std::vector<int>> cells_;
+  std::size_t total_points_ = 0;
+  std::vector<int> covered_;  // per point: the stamp of the last measure that covered it
+  int stamp_ = 0;
+};
 
 }  // namespace
 
@@ -168,6 +189,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   if (options.near_stroke && !stroke_vertices.empty() && !pairs.empty()) {
     near_radius = options.near_radius * median_pair_distance(mesh, pairs);
   }
+  StrokeNearness stroke_nearness(mesh, stroke_vertices, near_radius);
   std::vector<IsolineCandidate> candidates(N);
   std::vector<double> curvature_measure(N, 0), length_measure(N, 0);
   for (int i = 1; i <= N; ++i) {
@@ -198,9 +220,9 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
     if (near_radius > 0) {
-      c.near_stroke = length_near(c.region.boundary, mesh, stroke_vertices, near_radius);
-      if (options.coverage_power > 0)
-        c.stroke_coverage = points_near(c.region.boundary, mesh, stroke_vertices, near_radius);
+      const auto [near, coverage] = stroke_nearness.measure(c.region.boundary);
+      c.near_stroke = near;
+      if (options.coverage_power > 0) c.stroke_coverage = coverage;
     }
     c.part_fraction =
         double(std::min(c.region.face_count, segment_face_count - c.region.face_count)) / segment_face_count;

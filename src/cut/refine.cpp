@@ -17,6 +17,7 @@
 #pragma GCC diagnostic pop
 #include <vector>
 
+#include "grid_cell.h"
 #include "icutter/cut.h"
 
 namespace icutter {
@@ -93,14 +94,8 @@ class StrokeGrid {
       for (int j = lo.y() - 1; j <= hi.y() + 1; ++j)
         for (int l = lo.z() - 1; l <= hi.z() + 1; ++l) cells_[key(Eigen::Vector3i(i, j, l))].push_back(s);
   }
-  // Clamped so that far or huge coordinates (1e7 at a millimetre radius) stay in int range.
-  Eigen::Vector3i cell(const Eigen::Vector3d& p) const {
-    return (p / (3 * radius_)).array().floor().cwiseMax(-1e6).cwiseMin(1e6).cast<int>();
-  }
-  static std::uint64_t key(const Eigen::Vector3i& c) {
-    return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) |
-           (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) | (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
-  }
+  Eigen::Vector3i cell(const Eigen::Vector3d& p) const { return detail::grid_cell(p, 3 * radius_); }
+  static std::uint64_t key(const Eigen::Vector3i& c) { return detail::grid_key(c); }
   double radius_;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> segments_;
   std::unordered_map<std::uint64_t, std::vector<int>> cells_;
