@@ -47,12 +47,12 @@ class StrokeNearness {
       points_.push_back(p);
     }
     total_points_ = points.size();
+    covered_.assign(points_.size(), 0);
   }
   // {near_stroke, stroke_coverage} of the lines; {0, 0} without points.
   std::pair<double, double> measure(const std::vector<Polyline>& lines) {
     if (points_.empty()) return {0.0, 0.0};
     ++stamp_;
-    covered_.resize(points_.size(), 0);
     double near = 0, total = 0;
     int covered = 0;
     for (const Polyline& line : lines) {
