@@ -419,49 +419,6 @@ TEST(CutSides, NothingChangesWithOnePieceOrNoBackgroundOutside) {
   EXPECT_EQ(field, before);
 }
 
-// The band |z| <= 1 of BandOnATube as a candidate, with the stroke along its bottom loop
-// (z = -1). With the T_b below the band, the cut keeps the bottom loop only, so the nearness
-// is that loop's (near the stroke all along), not the whole boundary's (half of its length);
-// with the T_b above it, the cut keeps the top loop, which is nowhere near the stroke. The
-// candidate's region stays the whole band, and the other measures are the whole boundary's.
-TEST(Candidates, NearnessIsMeasuredOnTheLoopsTheCutKeeps) {
-  BandOnATube t;
-  const MeshGeometry g = compute_geometry(t.mesh);
-  std::vector<int> stroke;
-  for (int v = 0; v < t.mesh.vertex_count(); ++v)
-    if (std::abs(t.mesh.V(v, 2) + 1) < 0.01) stroke.push_back(v);
-  ASSERT_GT(stroke.size(), 20u);
-  for (const double background : {-1.5, 1.5}) {
-    const std::vector<VertexPair> pairs = {{t.vertex_at(0.0), t.vertex_at(background), 1.0}};
-    CutOptions options;
-    options.near_radius = 0.2 / median_pair_distance(t.mesh, pairs);  // 0.2 on the tube
-    CutOptions whole = options;
-    whole.score_kept_loops = false;
-    const auto kept = isoline_candidates(t.mesh, g, t.field, t.all, pairs, options, nullptr, stroke);
-    const auto both = isoline_candidates(t.mesh, g, t.field, t.all, pairs, whole, nullptr, stroke);
-    int checked = 0;
-    for (std::size_t i = 0; i < kept.size(); ++i) {
-      if (!kept[i].valid || std::abs(kept[i].value - 0.5) > 0.03) continue;
-      ++checked;
-      EXPECT_EQ(kept[i].region.boundary.size(), 2u);
-      EXPECT_NEAR(both[i].near_stroke, 0.5, 0.05);
-      EXPECT_GT(both[i].stroke_coverage, 0.95);
-      if (background < 0) {
-        EXPECT_GT(kept[i].near_stroke, 0.95);
-        EXPECT_GT(kept[i].stroke_coverage, 0.95);
-        EXPECT_GT(kept[i].score, both[i].score);
-      } else {
-        EXPECT_EQ(kept[i].near_stroke, 0.0);
-        EXPECT_EQ(kept[i].stroke_coverage, 0.0);
-        EXPECT_EQ(kept[i].score, 0.0);
-      }
-      EXPECT_EQ(kept[i].part_fraction, both[i].part_fraction);
-      EXPECT_EQ(kept[i].mean_curvature, both[i].mean_curvature);
-    }
-    EXPECT_GT(checked, 0) << background;
-  }
-}
-
 TEST(Split, PiecesCoverTheAreaAndShareCutVertices) {
   SphereField s;
   SplitMesh split(s.mesh);

@@ -52,10 +52,6 @@ struct CutOptions {
   IsovalueRange isovalue_range = IsovalueRange::FieldRange;
   double range_trim = 0.01;  // area fraction; 0: the field's minimum and maximum
   CutSides sides = CutSides::BackgroundSide;
-  // With BackgroundSide: a candidate's nearness and coverage (below) are measured on the
-  // loops its cut would keep (those around the rest's piece holding most T_b), not on far
-  // loops of its region's boundary around other limbs. false: the whole boundary. [choice]
-  bool score_kept_loops = true;
   // Ours, not the paper's: Omega_i is also multiplied by near^near_power, near being the
   // fraction of the isoline's length that passes within near_radius times the pairs' median
   // T_f-T_b distance of a stroke point T_i, so that a concave loop around a limb beside the

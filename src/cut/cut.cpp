@@ -49,17 +49,13 @@ class StrokeNearness {
     total_points_ = points.size();
     covered_.assign(points_.size(), 0);
   }
-  // {near_stroke, stroke_coverage} of the lines; {0, 0} without points. near_lines
-  // (optional): set per line to whether some of it is near.
-  std::pair<double, double> measure(const std::vector<Polyline>& lines, std::vector<char>* near_lines = nullptr) {
-    if (near_lines) near_lines->assign(lines.size(), 0);
+  // {near_stroke, stroke_coverage} of the lines; {0, 0} without points.
+  std::pair<double, double> measure(const std::vector<Polyline>& lines) {
     if (points_.empty()) return {0.0, 0.0};
     ++stamp_;
     double near = 0, total = 0;
     int covered = 0;
-    for (std::size_t index = 0; index < lines.size(); ++index) {
-      const Polyline& line = lines[index];
-      const double near_before = near;
+    for (const Polyline& line : lines) {
       const std::size_t n = line.points.size();
       for (std::size_t k = 0; k + 1 < n + (line.closed && n > 2 ? 1 : 0); ++k) {
         const Eigen::Vector3d a = line.points[k].position, b = line.points[(k + 1) % n].position;
@@ -82,7 +78,6 @@ class StrokeNearness {
             }
         if (is_near) near += length;
       }
-      if (near_lines) (*near_lines)[index] = near > near_before;
     }
     return {total > 0 ? near / total : 0.0, double(covered) / total_points_};
   }
@@ -95,92 +90,6 @@ class StrokeNearness {
   std::vector<int> covered_;  // per point: the stamp of the last measure that covered it
   int stamp_ = 0;
 };
-
-// fn(g) for each face g across an edge of face f (f itself too, once per edge).
-template <class Fn>
-void for_each_edge_neighbour(const EdgeTopology& topology, int f, Fn&& fn) {
-  for (int k = 0; k < 3; ++k) {
-    const int e = topology.face_edges(f, k);
-    for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) fn(topology.edge_faces[j]);
-  }
-}
-
-// Which lines of a region's boundary BackgroundSide would keep, for the score: floods of the
-// rest (the segment's faces wholly below `value`; other regions of {F >= value} are walls)
-// from each line's side, one layer of every flood in turn, floods that meet joining, until
-// one flood holds most T_b below the value (or after `layers` layers). The lines of the
-// flood holding most of the reached T_b are kept. Unlike keep_background_piece, no piece is
-// flooded whole: the T_b lie near the stroke, a few layers from the lines near it. Returns
-// an empty vector when no T_b below the value is reached. label: #F, all -1 (left so).
-std::vector<char> background_lines(const Mesh& mesh, const EdgeTopology& topology, const Eigen::VectorXd& field,
-                                   const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
-                                   const std::vector<Polyline>& lines, double value, int layers,
-                                   std::vector<int>& label) {
-  std::vector<std::pair<int, int>> background;  // (vertex, flood), sorted by vertex
-  for (const VertexPair& p : pairs)
-    if (field[p.background] < value) background.push_back({p.background, -1});
-  std::sort(background.begin(), background.end());
-  background.erase(std::unique(background.begin(), background.end()), background.end());
-  std::vector<char> kept;
-  if (background.empty()) return kept;
-  auto in_rest = [&](int f) {
-    return segment_faces[f] && field[mesh.F(f, 0)] < value && field[mesh.F(f, 1)] < value &&
-           field[mesh.F(f, 2)] < value;
-  };
-  const int count = static_cast<int>(lines.size());
-  std::vector<int> parent(count), explored;
-  std::vector<std::vector<int>> frontier(count);
-  auto find = [&](int l) {
-    while (parent[l] != l) l = parent[l] = parent[parent[l]];
-    return l;
-  };
-  std::vector<std::size_t> held(count, 0);  // per flood root: the T_b it reached
-  std::size_t leader = 0;                   // the most any flood holds
-  auto visit = [&](int g, int l, std::vector<int>& next) {
-    if (!in_rest(g)) return;
-    if (label[g] < 0) {
-      label[g] = l, next.push_back(g), explored.push_back(g);
-      for (int k = 0; k < 3; ++k)
-        for (auto it = std::lower_bound(background.begin(), background.end(), std::pair{mesh.F(g, k), -1});
-             it != background.end() && it->first == mesh.F(g, k); ++it)
-          if (it->second < 0) it->second = l, leader = std::max(leader, ++held[l]);
-    } else if (const int other = find(label[g]); other != l) {
-      parent[other] = l;
-      leader = std::max(leader, held[l] += held[other]);
-      next.insert(next.end(), frontier[other].begin(), frontier[other].end());
-      frontier[other].clear();
-    }
-  };
-  auto neighbours = [&](int f, auto&& fn) { for_each_edge_neighbour(topology, f, fn); };
-  for (int l = 0; l < count; ++l) {
-    parent[l] = l;
-    for (const EdgePoint& p : lines[l].points)
-      if (p.edge >= 0)
-        for (int j = topology.edge_face_start[p.edge]; j < topology.edge_face_start[p.edge + 1]; ++j)
-          neighbours(topology.edge_faces[j], [&](int g) { visit(g, l, frontier[l]); });
-  }
-  // Once one flood holds most T_b, no other can hold more.
-  for (int layer = 0; 2 * leader <= background.size() && layer < layers; ++layer) {
-    bool growing = false;
-    for (int l = 0; l < count; ++l) {
-      if (find(l) != l || frontier[l].empty()) continue;
-      growing = true;
-      std::vector<int> next;
-      for (int f : frontier[l]) neighbours(f, [&](int g) { visit(g, l, next); });
-      frontier[l] = std::move(next);
-    }
-    if (!growing) break;
-  }
-  for (int f : explored) label[f] = -1;
-  std::vector<int> votes(count, 0);
-  for (const auto& [vertex, flood] : background)
-    if (flood >= 0) ++votes[find(flood)];
-  const int best = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
-  if (votes[best] == 0) return kept;
-  kept.assign(count, 0);
-  for (int l = 0; l < count; ++l) kept[l] = find(l) == best;
-  return kept;
-}
 
 }  // namespace
 
@@ -283,10 +192,6 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   StrokeNearness stroke_nearness(mesh, stroke_vertices, near_radius);
   std::vector<IsolineCandidate> candidates(N);
   std::vector<double> curvature_measure(N, 0), length_measure(N, 0);
-  std::vector<int> flood_label;  // background_lines' scratch, made at its first use
-  // The T_b lie about a pair distance from the stroke: twice that in mean edges of layers.
-  const int flood_layers =
-      near_radius > 0 ? 2 + static_cast<int>(std::ceil(2 * near_radius / options.near_radius / spacing)) : 0;
   for (int i = 1; i <= N; ++i) {
     IsolineCandidate& c = candidates[i - 1];
     SuperlevelSet& set = sets[i - 1];
@@ -314,25 +219,8 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::MajorityForeground && 2 * c.foreground_in_region < required) c.valid = false;
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
-    // The nearness and coverage of the loops the cut would keep (BackgroundSide), not of far
-    // loops around other limbs that bound the region too.
-    // Only where some loop is near the stroke and some is not: else dropping loops changes
-    // little, and the T_b lie far from every loop (a long flood).
-    std::vector<Polyline> kept_lines;
-    std::vector<char> near_lines;
-    const bool keep_loops = near_radius > 0 && options.sides == CutSides::BackgroundSide && options.score_kept_loops &&
-                            c.region.boundary.size() > 1;
-    if (keep_loops) stroke_nearness.measure(c.region.boundary, &near_lines);
-    if (keep_loops && std::count(near_lines.begin(), near_lines.end(), 1) > 0 &&
-        std::count(near_lines.begin(), near_lines.end(), 0) > 0) {
-      if (flood_label.empty()) flood_label.assign(mesh.face_count(), -1);
-      const std::vector<char> kept = background_lines(mesh, geometry.topology, field, segment_faces, pairs,
-                                                      c.region.boundary, c.value, flood_layers, flood_label);
-      for (std::size_t l = 0; l < kept.size(); ++l)
-        if (kept[l]) kept_lines.push_back(c.region.boundary[l]);
-    }
     if (near_radius > 0) {
-      const auto [near, coverage] = stroke_nearness.measure(kept_lines.empty() ? c.region.boundary : kept_lines);
+      const auto [near, coverage] = stroke_nearness.measure(c.region.boundary);
       c.near_stroke = near;
       if (options.coverage_power > 0) c.stroke_coverage = coverage;
     }
@@ -400,7 +288,12 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
   // the rest next to the faces its points cross; floods that meet are one piece.
   std::vector<int> label(nf, -1), parent(lines), explored;
   std::vector<std::vector<int>> frontier(lines);
-  auto visit_neighbours = [&](int f, auto&& visit) { for_each_edge_neighbour(topology, f, visit); };
+  auto visit_neighbours = [&](int f, auto&& visit) {
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) visit(topology.edge_faces[j]);
+    }
+  };
   for (int l = 0; l < lines; ++l) {
     parent[l] = l;
     for (const EdgePoint& p : region.boundary[l].points) {
