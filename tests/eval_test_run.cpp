@@ -280,6 +280,14 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
     EXPECT_EQ(a.cases[i].spec.strokes, b.cases[i].spec.strokes);
     EXPECT_EQ(a.cases[i].outcomes[0].iou, b.cases[i].outcomes[0].iou);
     ASSERT_EQ(a.cases[i].outcomes.size(), 2u);
+    // IoU = (T - missed) / (T + extra), both shares of the true segment's T triangles.
+    for (const MethodOutcome& o : a.cases[i].outcomes)
+      if (o.error.empty()) {
+        EXPECT_GE(o.missed, 0);
+        EXPECT_LE(o.missed, 1);
+        EXPECT_GE(o.extra, 0);
+        EXPECT_NEAR(o.iou, (1 - o.missed) / (1 + o.extra), 1e-12);
+      }
   }
   EXPECT_NE(a.cases[0].spec.strokes, a.cases[1].spec.strokes);  // two variants of one part
   const std::vector<MethodSummary> s = summarize(a);

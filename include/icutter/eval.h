@@ -63,7 +63,10 @@ struct EvalOptions {
 };
 
 struct MethodOutcome {
-  double iou = 0;              // part against the true segment, by triangle counts
+  double iou = 0;  // part against the true segment, by triangle counts
+  // The true segment's triangles the part leaves out, and the others it takes, each as a
+  // share of the segment's triangle count: which way a failure went (too small or too big).
+  double missed = 0, extra = 0;
   double rand_error = 1;       // 1 - RI of {part, rest} against {segment, rest}
   double cut_discrepancy = 0;  // of the same two segmentations (paper form); NaN if undefined
   int chosen = 0;              // isoline

@@ -142,6 +142,11 @@ MethodOutcome run_method(CutSession& session, const EvalMethod& method, const Cu
   std::vector<char> part(mesh.face_count(), 0);
   for (int t : result.part_triangles) part[t] = 1;
   out.iou = iou(part, truth);
+  int truth_count = 0, missed = 0, extra = 0;
+  for (std::size_t f = 0; f < part.size(); ++f)
+    truth_count += truth[f], missed += truth[f] && !part[f], extra += part[f] && !truth[f];
+  out.missed = truth_count ? double(missed) / truth_count : 0;
+  out.extra = truth_count ? double(extra) / truth_count : 0;
   if (diagnose_failure && out.iou < 0.9) {
     diagnose(session, method, spec, result, truth, out);
     out.seen_iou = detail::seen_iou(session, spec.camera, part, truth);
