@@ -419,6 +419,85 @@ TEST(CutSides, NothingChangesWithOnePieceOrNoBackgroundOutside) {
   EXPECT_EQ(field, before);
 }
 
+// A band -1.5 <= z <= -0.5 on the same tube: a small bottom piece and a large top one. With
+// the T_b in the small piece, its flood ends first holding every vote, so the large piece is
+// never flooded whole but still joins the region, right up to the top cap; with the T_b in
+// the large piece, the small one joins and nothing else changes.
+TEST(CutSides, AWholePieceWithMostBackgroundStopsTheFloods) {
+  BandOnATube t;
+  for (int v = 0; v < t.mesh.vertex_count(); ++v) t.field[v] = 1 - std::abs(t.mesh.V(v, 2) + 1);
+  for (const double background : {-1.8, 1.5}) {
+    IsolineCandidate c = t.band();
+    ASSERT_EQ(c.region.boundary.size(), 2u);
+    Eigen::VectorXd field = t.field;
+    ASSERT_TRUE(keep_background_piece(t.mesh, t.topology, field, t.all,
+                                      {{t.vertex_at(-1.0), t.vertex_at(background), 1.0}}, c));
+    ASSERT_EQ(c.region.boundary.size(), 1u);
+    const double kept_loop = background < 0 ? -1.5 : -0.5;
+    for (const EdgePoint& p : c.region.boundary[0].points) EXPECT_NEAR(p.position.z(), kept_loop, 1e-9);
+    for (int v = 0; v < t.mesh.vertex_count(); ++v) {
+      const double z = t.mesh.V(v, 2);
+      const bool joined = background < 0 ? z > -0.5 + 1e-9 : z < -1.5 - 1e-9;
+      EXPECT_EQ(field[v], joined ? 0.5 : t.field[v]) << z;
+    }
+    int faces = 0;
+    for (int f = 0; f < t.mesh.face_count(); ++f) {
+      bool above = false;
+      for (int k = 0; k < 3; ++k) above |= field[t.mesh.F(f, k)] >= 0.5;
+      faces += above;
+    }
+    EXPECT_EQ(c.region.face_count, faces);
+  }
+}
+
+// The band |z| <= 1 of BandOnATube as a candidate, with the stroke along its bottom loop
+// (z = -1). With the T_b below the band, the cut keeps the bottom loop only, so the nearness
+// is that loop's (near the stroke all along), not the whole boundary's (half of its length),
+// and the part size is that of the cut keep_background_piece makes; with the T_b above it,
+// the cut keeps the top loop, which is nowhere near the stroke.
+TEST(Candidates, TheScoreIsMeasuredOnTheLinesTheCutKeeps) {
+  BandOnATube t;
+  const MeshGeometry g = compute_geometry(t.mesh);
+  std::vector<int> stroke;
+  for (int v = 0; v < t.mesh.vertex_count(); ++v)
+    if (std::abs(t.mesh.V(v, 2) + 1) < 0.01) stroke.push_back(v);
+  ASSERT_GT(stroke.size(), 20u);
+  for (const double background : {-1.5, 1.5}) {
+    const std::vector<VertexPair> pairs = {{t.vertex_at(0.0), t.vertex_at(background), 1.0}};
+    CutOptions options;
+    options.near_radius = 0.2 / median_pair_distance(t.mesh, pairs);  // 0.2 on the tube
+    CutOptions whole = options;
+    whole.score_kept_lines = false;
+    auto kept = isoline_candidates(t.mesh, g, t.field, t.all, pairs, options, nullptr, stroke);
+    const auto both = isoline_candidates(t.mesh, g, t.field, t.all, pairs, whole, nullptr, stroke);
+    int checked = 0;
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      if (!kept[i].valid || std::abs(kept[i].value - 0.5) > 0.03) continue;
+      ++checked;
+      ASSERT_EQ(kept[i].region.boundary.size(), 2u);  // the candidate's region stays the band
+      EXPECT_NEAR(both[i].near_stroke, 0.5, 0.05);
+      EXPECT_GT(both[i].stroke_coverage, 0.95);
+      if (background < 0) {
+        EXPECT_GT(kept[i].near_stroke, 0.95);
+        EXPECT_GT(kept[i].stroke_coverage, 0.95);
+        EXPECT_GT(kept[i].score, both[i].score);
+      } else {
+        EXPECT_EQ(kept[i].near_stroke, 0.0);
+        EXPECT_EQ(kept[i].stroke_coverage, 0.0);
+        EXPECT_EQ(kept[i].score, 0.0);
+      }
+      IsolineCandidate cut = kept[i];
+      Eigen::VectorXd field = t.field;
+      fill_region_faces(t.mesh, t.topology, field, t.all, cut);
+      ASSERT_TRUE(keep_background_piece(t.mesh, t.topology, field, t.all, pairs, cut));
+      const int n = t.mesh.face_count(), a = cut.region.face_count;
+      EXPECT_EQ(kept[i].part_fraction, double(std::min(a, n - a)) / n);
+      EXPECT_NE(kept[i].part_fraction, both[i].part_fraction);
+    }
+    EXPECT_GT(checked, 0) << background;
+  }
+}
+
 TEST(Split, PiecesCoverTheAreaAndShareCutVertices) {
   SphereField s;
   SplitMesh split(s.mesh);

@@ -52,6 +52,11 @@ struct CutOptions {
   IsovalueRange isovalue_range = IsovalueRange::FieldRange;
   double range_trim = 0.01;  // area fraction; 0: the field's minimum and maximum
   CutSides sides = CutSides::BackgroundSide;
+  // With BackgroundSide: each candidate is scored (nearness, coverage, concaveness, part
+  // size, below) on the lines its cut keeps, those round the rest's piece holding most T_b
+  // (keep_background_piece), not on loops of its region's boundary round other limbs.
+  // false: on the whole boundary (stop 15's). [choice]
+  bool score_kept_lines = true;
   // Ours, not the paper's: Omega_i is also multiplied by near^near_power, near being the
   // fraction of the isoline's length that passes within near_radius times the pairs' median
   // T_f-T_b distance of a stroke point T_i, so that a concave loop around a limb beside the

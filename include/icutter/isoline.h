@@ -49,6 +49,10 @@ struct SweepWorkspace {
   std::vector<std::array<int, 2>> query_faces;          // (query, masked face at it)
   std::vector<std::vector<int>> crossing;               // per value: the faces its isoline crosses
   std::vector<std::vector<std::array<int, 2>>> unions;  // per value: the face pairs that join there
+  // isoline_candidates' floods of each candidate's rest: per face, its flood (-1 between
+  // calls), and the candidate region a face is in (when a value has several regions).
+  std::vector<int> piece_label, region_mark;
+  int region_stamp = 0;
 };
 
 struct SuperlevelSet {

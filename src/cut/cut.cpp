@@ -5,7 +5,9 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <unordered_map>
 
@@ -90,6 +92,140 @@ class StrokeNearness {
   std::vector<int> covered_;  // per point: the stamp of the last measure that covered it
   int stamp_ = 0;
 };
+
+// The pieces of a candidate's rest (the segment's faces outside its region) that its boundary
+// lines bound, as keep_background_piece cuts them: which piece each line bounds, which one
+// holds most T_b, and how many faces joining the others to the region adds.
+struct RestPieces {
+  std::vector<int> line_piece;   // per boundary line: its piece (the smallest root line of its floods)
+  int kept = -1;                 // the piece keep_background_piece keeps; -1: it does nothing
+  bool kept_whole = false;       // the kept piece was flooded whole: everything else of the rest joins
+  std::vector<int> explored;     // the faces flooded, each labelled with the line its flood started from
+  std::vector<int> piece_faces;  // per piece: its faces flooded (all of them for a whole piece)
+  // The faces keep_background_piece adds to the region, of rest_faces outside it (0 when kept < 0).
+  int absorbed_faces(int rest_faces) const {
+    if (kept < 0) return 0;
+    if (kept_whole) return rest_faces - piece_faces[kept];
+    int sum = 0;
+    for (std::size_t l = 0; l < line_piece.size(); ++l)
+      if (line_piece[l] == static_cast<int>(l) && static_cast<int>(l) != kept) sum += piece_faces[l];
+    return sum;
+  }
+};
+
+// A flood of the rest's faces (through edges) from each boundary line: from the faces of the
+// rest next to the faces its points cross; floods that meet are one piece, and a flood with
+// nothing left to grow into is a whole piece. One layer of every growing flood in turn, until
+// a whole piece holds more than half of the T_b below the value (it is kept), or at most one
+// flood still grows (it is the rest of the rest). Work: about the size of the smaller pieces,
+// not of the whole rest. Each T_b votes for the piece of the first flooded face that holds
+// it, else for the piece left growing. in_region(f): f (a segment face) is the region's.
+// label: #F scratch, all -1 (or empty: it is then sized), left as the floods labelled it
+// (the faces of `explored` with their first line; the caller resets them).
+template <class InRegion>
+RestPieces rest_pieces(const Mesh& mesh, const EdgeTopology& topology, const Eigen::VectorXd& field,
+                       const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
+                       const LevelRegion& region, double value, InRegion&& in_region, std::vector<int>& label) {
+  RestPieces out;
+  const int lines = static_cast<int>(region.boundary.size());
+  if (lines < 2) return out;
+  if (label.size() != static_cast<std::size_t>(mesh.face_count())) label.assign(mesh.face_count(), -1);
+  auto in_rest = [&](int f) { return segment_faces[f] && !in_region(f); };
+  // The T_b below the value (vertex, line of the flood that first reached it, or -1), by vertex.
+  std::vector<std::pair<int, int>> background;
+  for (const VertexPair& p : pairs)
+    if (field[p.background] < value) background.push_back({p.background, -1});
+  std::sort(background.begin(), background.end());
+  const int total_votes = static_cast<int>(background.size());
+  // A 1024-bit filter of their vertices, so that most flooded faces skip the search.
+  std::array<std::uint64_t, 16> filter{};
+  auto bit = [](int v) { return (static_cast<std::uint32_t>(v) * 2654435761u) >> 22; };
+  for (const auto& [vertex, line] : background) filter[bit(vertex) >> 6] |= std::uint64_t{1} << (bit(vertex) & 63);
+  std::vector<int>& parent = out.line_piece;
+  parent.resize(lines);
+  std::vector<std::vector<int>> frontier(lines);
+  auto label_face = [&](int g, int l) {
+    label[g] = l, frontier[l].push_back(g), out.explored.push_back(g);
+    for (int k = 0; k < 3; ++k) {
+      if (!(filter[bit(mesh.F(g, k)) >> 6] >> (bit(mesh.F(g, k)) & 63) & 1)) continue;
+      auto it = std::lower_bound(background.begin(), background.end(), std::pair{mesh.F(g, k), -1});
+      for (; it != background.end() && it->first == mesh.F(g, k); ++it)
+        if (it->second < 0) it->second = l;
+    }
+  };
+  auto visit_neighbours = [&](int f, auto&& visit) {
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) visit(topology.edge_faces[j]);
+    }
+  };
+  for (int l = 0; l < lines; ++l) {
+    parent[l] = l;
+    for (const EdgePoint& p : region.boundary[l].points) {
+      const int e = p.edge;
+      if (e < 0) continue;
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j)
+        visit_neighbours(topology.edge_faces[j], [&](int g) {
+          if (label[g] < 0 && in_rest(g)) label_face(g, l);
+        });
+    }
+  }
+  auto find = [&](int l) {
+    while (parent[l] != l) l = parent[l] = parent[parent[l]];
+    return l;
+  };
+  auto votes_of = [&](int root) {
+    int votes = 0;
+    for (const auto& [vertex, line] : background) votes += line >= 0 && find(line) == root;
+    return votes;
+  };
+  int big = -1;
+  for (;;) {
+    std::vector<int> growing;
+    for (int l = 0; l < lines; ++l)
+      if (find(l) == l) {
+        if (!frontier[l].empty())
+          growing.push_back(l);
+        else if (out.kept < 0 && 2 * votes_of(l) > total_votes)
+          out.kept = l, out.kept_whole = true;
+      }
+    if (out.kept >= 0) break;
+    if (growing.size() <= 1) {
+      big = growing.empty() ? -1 : growing[0];
+      break;
+    }
+    for (int l : growing) {
+      if (find(l) != l) continue;  // joined another flood in this round
+      std::vector<int> next;
+      std::swap(next, frontier[l]);  // label_face adds the next layer to frontier[l]
+      for (int f : next)
+        visit_neighbours(f, [&](int g) {
+          if (label[g] < 0) {
+            if (in_rest(g)) label_face(g, l);
+          } else if (const int other = find(label[g]); other != l) {
+            parent[other] = l;
+            frontier[l].insert(frontier[l].end(), frontier[other].begin(), frontier[other].end());
+            frontier[other].clear();
+          }
+        });
+    }
+  }
+  for (int l = 0; l < lines; ++l) parent[l] = find(l);
+  out.piece_faces.assign(lines, 0);
+  for (int f : out.explored) ++out.piece_faces[parent[label[f]]];
+  if (out.kept >= 0) return out;
+  int roots = 0;
+  for (int l = 0; l < lines; ++l) roots += parent[l] == l;
+  if (roots < 2) return out;
+  std::vector<int> votes(lines, 0);
+  for (const auto& [vertex, line] : background)
+    if (const int piece = line >= 0 ? parent[line] : big; piece >= 0) ++votes[piece];
+  const int kept = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  if (votes[kept] == 0) return out;
+  out.kept = kept;
+  out.kept_whole = big >= 0 && big != kept;
+  return out;
+}
 
 }  // namespace
 
@@ -181,8 +317,10 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
   queries.reserve(2 * pairs.size() + 1);
   for (const VertexPair& p : pairs) queries.push_back(p.foreground), queries.push_back(p.background);
   if (peak >= 0) queries.push_back(peak);
+  SweepWorkspace local;
+  SweepWorkspace& w = workspace ? *workspace : local;
   std::vector<SuperlevelSet> sets =
-      superlevel_sweep(mesh, geometry.topology, field, values, segment_faces, queries, workspace);
+      superlevel_sweep(mesh, geometry.topology, field, values, segment_faces, queries, &w);
 
   // Near the stroke: within near_radius times the pairs' median T_f-T_b distance of a stroke point.
   double near_radius = 0;
@@ -199,6 +337,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     c.value = set.value;
     c.centerness = std::exp(-(i - t) * (i - t) / (2 * t * t));
     if (set.regions.empty()) continue;
+    const std::size_t region_count = set.regions.size();
     // Region rule: most foreground vertices (at or above the value) inside; ties and no
     // votes at all go to the first region, then to the peak's.
     std::vector<int> votes(set.regions.size(), 0);
@@ -219,19 +358,54 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     if (options.region_rule == RegionRule::MajorityForeground && 2 * c.foreground_in_region < required) c.valid = false;
     if (options.region_rule == RegionRule::SeparatesMostPairs && 2 * c.pairs_separated < required) c.valid = false;
     if (!c.valid) continue;
+    // Scored on the lines the cut keeps: with CutSides::BackgroundSide only those round the
+    // rest's piece holding most T_b (keep_background_piece), not the loops round other limbs.
+    const std::vector<Polyline>* lines = &c.region.boundary;
+    std::vector<Polyline> kept_lines;
+    int part_faces = c.region.face_count;
+    if (options.score_kept_lines && options.sides == CutSides::BackgroundSide && c.region.boundary.size() >= 2) {
+      RestPieces pieces;
+      if (region_count == 1) {  // the region is every segment face with a vertex at or above the value
+        const double value = c.value;
+        pieces = rest_pieces(
+            mesh, geometry.topology, field, segment_faces, pairs, c.region, value,
+            [&](int f) {
+              return field[mesh.F(f, 0)] >= value || field[mesh.F(f, 1)] >= value || field[mesh.F(f, 2)] >= value;
+            },
+            w.piece_label);
+      } else {
+        fill_region_faces(mesh, geometry.topology, field, segment_faces, c);
+        if (w.region_mark.size() != static_cast<std::size_t>(mesh.face_count()) ||
+            w.region_stamp == std::numeric_limits<int>::max())
+          w.region_mark.assign(mesh.face_count(), 0), w.region_stamp = 0;
+        ++w.region_stamp;
+        for (int f : c.region.faces) w.region_mark[f] = w.region_stamp;
+        pieces = rest_pieces(
+            mesh, geometry.topology, field, segment_faces, pairs, c.region, c.value,
+            [&](int f) { return w.region_mark[f] == w.region_stamp; }, w.piece_label);
+      }
+      for (int f : pieces.explored) w.piece_label[f] = -1;
+      if (pieces.kept >= 0) {
+        part_faces += pieces.absorbed_faces(segment_face_count - c.region.face_count);
+        for (std::size_t l = 0; l < c.region.boundary.size(); ++l)
+          if (pieces.line_piece[l] == pieces.kept) kept_lines.push_back(c.region.boundary[l]);
+        lines = &kept_lines;
+      }
+    }
     if (near_radius > 0) {
-      const auto [near, coverage] = stroke_nearness.measure(c.region.boundary);
+      const auto [near, coverage] = stroke_nearness.measure(*lines);
       c.near_stroke = near;
       if (options.coverage_power > 0) c.stroke_coverage = coverage;
     }
-    c.part_fraction =
-        double(std::min(c.region.face_count, segment_face_count - c.region.face_count)) / segment_face_count;
-    std::vector<double> samples = sample_along(c.region.boundary, geometry.curvatures.kmin, spacing);
+    c.part_fraction = double(std::min(part_faces, segment_face_count - part_faces)) / segment_face_count;
+    std::vector<double> samples = sample_along(*lines, geometry.curvatures.kmin, spacing);
     double sum = 0;
     for (double k : samples) sum += std::min(k, 0.0);
     c.mean_curvature = samples.empty() ? 0 : sum / samples.size();
     curvature_measure[i - 1] = c.mean_curvature;
-    length_measure[i - 1] = c.region.length;
+    double length = 0;
+    for (const Polyline& line : *lines) length += line.length();
+    length_measure[i - 1] = lines == &c.region.boundary ? c.region.length : length;
   }
   relative_concaveness(candidates, options.selection == IsolineSelection::ICutter ? curvature_measure : length_measure,
                        options.k_gamma);
@@ -277,104 +451,33 @@ bool keep_background_piece(const Mesh& mesh, const EdgeTopology& topology, Eigen
                            const std::vector<char>& segment_faces, const std::vector<VertexPair>& pairs,
                            IsolineCandidate& candidate) {
   LevelRegion& region = candidate.region;
-  const int lines = static_cast<int>(region.boundary.size());
-  if (lines < 2 || region.faces.empty()) return false;
+  if (region.boundary.size() < 2 || region.faces.empty()) return false;
   const int nf = mesh.face_count();
   const double value = candidate.value;
   std::vector<char> in_region(nf, 0);
   for (int f : region.faces) in_region[f] = 1;
-  auto in_rest = [&](int f) { return segment_faces[f] && !in_region[f]; };
-  // A flood of the rest's faces (through edges) from each boundary line: from the faces of
-  // the rest next to the faces its points cross; floods that meet are one piece.
-  std::vector<int> label(nf, -1), parent(lines), explored;
-  std::vector<std::vector<int>> frontier(lines);
-  auto visit_neighbours = [&](int f, auto&& visit) {
-    for (int k = 0; k < 3; ++k) {
-      const int e = topology.face_edges(f, k);
-      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j) visit(topology.edge_faces[j]);
-    }
-  };
-  for (int l = 0; l < lines; ++l) {
-    parent[l] = l;
-    for (const EdgePoint& p : region.boundary[l].points) {
-      const int e = p.edge;
-      if (e < 0) continue;
-      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j)
-        visit_neighbours(topology.edge_faces[j], [&](int g) {
-          if (in_rest(g) && label[g] < 0) label[g] = l, frontier[l].push_back(g), explored.push_back(g);
-        });
-    }
-  }
-  auto find = [&](int l) {
-    while (parent[l] != l) l = parent[l] = parent[parent[l]];
-    return l;
-  };
-  // One layer of every growing flood in turn, until at most one still grows: the others are
-  // then whole pieces, and the one left (if any) is everything else of the rest. Work: about
-  // the size of the smaller pieces, not of the whole rest.
-  int big = -1;
-  for (;;) {
-    std::vector<int> growing;
-    for (int l = 0; l < lines; ++l)
-      if (find(l) == l && !frontier[l].empty()) growing.push_back(l);
-    if (growing.size() <= 1) {
-      big = growing.empty() ? -1 : growing[0];
-      break;
-    }
-    for (int l : growing) {
-      if (find(l) != l) continue;  // joined another flood in this round
-      std::vector<int> next;
-      for (int f : frontier[l])
-        visit_neighbours(f, [&](int g) {
-          if (!in_rest(g)) return;
-          if (label[g] < 0) {
-            label[g] = l, next.push_back(g), explored.push_back(g);
-          } else if (const int other = find(label[g]); other != l) {
-            parent[other] = l;
-            next.insert(next.end(), frontier[other].begin(), frontier[other].end());
-            frontier[other].clear();
-          }
-        });
-      frontier[l] = std::move(next);
-    }
-  }
-  std::vector<int> roots;
-  for (int l = 0; l < lines; ++l)
-    if (find(l) == l) roots.push_back(l);
-  if (roots.size() < 2) return false;
-  // The piece of each face of the rest: its flood's, else the big one's. Each T_b below the
-  // value votes for the piece of a face that holds it: a flooded one, else the big one.
-  auto piece_of_face = [&](int f) { return label[f] >= 0 ? find(label[f]) : big; };
-  std::vector<std::pair<int, int>> background;  // vertex, piece
-  for (const VertexPair& p : pairs)
-    if (field[p.background] < value) background.push_back({p.background, big});
-  std::sort(background.begin(), background.end());
-  for (int f : explored)
-    for (int k = 0; k < 3; ++k) {
-      auto it = std::lower_bound(background.begin(), background.end(), std::pair{mesh.F(f, k), -1});
-      for (; it != background.end() && it->first == mesh.F(f, k); ++it) it->second = find(label[f]);
-    }
-  std::vector<int> votes(lines, 0);
-  for (const auto& [vertex, piece] : background)
-    if (piece >= 0) ++votes[piece];
-  const int kept = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
-  if (votes[kept] == 0) return false;
+  std::vector<int> label;
+  const RestPieces pieces = rest_pieces(
+      mesh, topology, field, segment_faces, pairs, region, value, [&](int f) { return in_region[f] != 0; }, label);
+  if (pieces.kept < 0) return false;
   // The boundary lines around the kept piece stay; the other pieces join the region, their
   // field raised to the value.
   std::vector<Polyline> kept_lines;
   double length = 0;
-  for (int l = 0; l < lines; ++l)
-    if (find(l) == kept) length += region.boundary[l].length(), kept_lines.push_back(std::move(region.boundary[l]));
+  for (std::size_t l = 0; l < region.boundary.size(); ++l)
+    if (pieces.line_piece[l] == pieces.kept)
+      length += region.boundary[l].length(), kept_lines.push_back(std::move(region.boundary[l]));
   auto absorb = [&](int f) {
     region.faces.push_back(f);
     for (int k = 0; k < 3; ++k) field[mesh.F(f, k)] = std::max(field[mesh.F(f, k)], value);
   };
-  if (big >= 0 && big != kept) {  // the unflooded rest goes too: one pass over the faces
+  auto in_kept = [&](int f) { return label[f] >= 0 && pieces.line_piece[label[f]] == pieces.kept; };
+  if (pieces.kept_whole) {  // the unflooded rest goes too: one pass over the faces
     for (int f = 0; f < nf; ++f)
-      if (in_rest(f) && piece_of_face(f) != kept) absorb(f);
+      if (segment_faces[f] && !in_region[f] && !in_kept(f)) absorb(f);
   } else {
-    for (int f : explored)
-      if (piece_of_face(f) != kept) absorb(f);
+    for (int f : pieces.explored)
+      if (!in_kept(f)) absorb(f);
   }
   std::sort(region.faces.begin(), region.faces.end());
   region.boundary = std::move(kept_lines);
