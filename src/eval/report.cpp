@@ -191,7 +191,7 @@ void write_report(const EvalResults& results, const EvalOptions& options, const 
     tsv << c.model << "\t" << c.category << "\t" << c.human << "\t" << c.label << "\t" << c.variant << "\t"
         << fixed(c.area_fraction, 4) << "\t" << fixed(c.visible, 3);
     for (const MethodOutcome& o : c.outcomes)
-      tsv << "\t" << fixed(o.iou, 4) << "\t" << fixed(o.missed, 4) << "\t" << fixed(o.extra, 4) << "\t" << o.chosen
+      tsv << "\t" << fixed(o.iou, 6) << "\t" << fixed(o.missed, 4) << "\t" << fixed(o.extra, 4) << "\t" << o.chosen
           << "\t" << o.best_isoline << "\t" << fixed(o.best_iou, 4) << "\t" << fixed(o.seen_iou, 4) << "\t" << o.error;
     tsv << "\n";
   }

@@ -131,7 +131,7 @@ std::string summary_markdown(const EvalResults& results) {
          "parts all-or-none |\n|---|---|---|---|---|---|---|---|\n";
   for (const MethodSummary& s : methods)
     out << "| " << s.method << " | " << fixed(100 * s.success, 1) << "% (" << s.successes << "/" << s.cases << ") | "
-        << fixed(s.median_iou, 3) << " | " << fixed(s.mean_rand_error, 4) << " | " << fixed(s.mean_cut_discrepancy, 3)
+        << fixed(s.median_iou, 5) << " | " << fixed(s.mean_rand_error, 4) << " | " << fixed(s.mean_cut_discrepancy, 3)
         << " | " << s.errors << " | " << fixed(s.mean_iou_range, 3) << " | " << fixed(100 * s.parts_consistent, 1)
         << "% of " << s.parts << " |\n";
   for (const MethodSummary& s : methods)
