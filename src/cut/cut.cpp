@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <unordered_map>
 
@@ -143,9 +144,27 @@ RestPieces rest_pieces(const Mesh& mesh, const EdgeTopology& topology, const Eig
   for (const auto& [vertex, line] : background) filter[bit(vertex) >> 6] |= std::uint64_t{1} << (bit(vertex) & 63);
   std::vector<int>& parent = out.line_piece;
   parent.resize(lines);
-  std::vector<std::vector<int>> frontier(lines);
+  // Each flood grows best first towards the nearest other line (its centre), so that two
+  // lines round one piece meet along a corridor rather than two whole wavefronts; a flood
+  // with nothing left to grow is still a whole piece, whatever the order.
+  std::vector<Eigen::Vector3d> centre(lines, Eigen::Vector3d::Zero());
+  for (int l = 0; l < lines; ++l) {
+    for (const EdgePoint& p : region.boundary[l].points) centre[l] += p.position;
+    centre[l] /= std::max<std::size_t>(1, region.boundary[l].points.size());
+  }
+  std::vector<Eigen::Vector3d> target(lines);
+  for (int l = 0; l < lines; ++l) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int o = 0; o < lines; ++o)
+      if (o != l && (centre[o] - centre[l]).squaredNorm() < nearest)
+        nearest = (centre[o] - centre[l]).squaredNorm(), target[l] = centre[o];
+  }
+  using Entry = std::pair<double, int>;             // squared distance to the target, face
+  std::vector<std::vector<Entry>> frontier(lines);  // min-heaps
   auto label_face = [&](int g, int l) {
-    label[g] = l, frontier[l].push_back(g), out.explored.push_back(g);
+    label[g] = l, out.explored.push_back(g);
+    frontier[l].push_back({(mesh.V.row(mesh.F(g, 0)).transpose() - target[l]).squaredNorm(), g});
+    std::push_heap(frontier[l].begin(), frontier[l].end(), std::greater<Entry>());
     for (int k = 0; k < 3; ++k) {
       if (!(filter[bit(mesh.F(g, k)) >> 6] >> (bit(mesh.F(g, k)) & 63) & 1)) continue;
       auto it = std::lower_bound(background.begin(), background.end(), std::pair{mesh.F(g, k), -1});
@@ -194,20 +213,25 @@ RestPieces rest_pieces(const Mesh& mesh, const EdgeTopology& topology, const Eig
       big = growing.empty() ? -1 : growing[0];
       break;
     }
+    constexpr int kFacesPerTurn = 64;
     for (int l : growing) {
-      if (find(l) != l) continue;  // joined another flood in this round
-      std::vector<int> next;
-      std::swap(next, frontier[l]);  // label_face adds the next layer to frontier[l]
-      for (int f : next)
+      for (int turn = 0; turn < kFacesPerTurn && find(l) == l && !frontier[l].empty(); ++turn) {
+        std::pop_heap(frontier[l].begin(), frontier[l].end(), std::greater<Entry>());
+        const int f = frontier[l].back().second;
+        frontier[l].pop_back();
         visit_neighbours(f, [&](int g) {
           if (label[g] < 0) {
             if (in_rest(g)) label_face(g, l);
           } else if (const int other = find(label[g]); other != l) {
             parent[other] = l;
-            frontier[l].insert(frontier[l].end(), frontier[other].begin(), frontier[other].end());
+            for (const Entry& e : frontier[other]) {
+              frontier[l].push_back(e);
+              std::push_heap(frontier[l].begin(), frontier[l].end(), std::greater<Entry>());
+            }
             frontier[other].clear();
           }
         });
+      }
     }
   }
   for (int l = 0; l < lines; ++l) parent[l] = find(l);
