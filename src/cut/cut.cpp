@@ -116,7 +116,7 @@ struct RestPieces {
 
 // A flood of the rest's faces (through edges) from each boundary line: from the faces of the
 // rest next to the faces its points cross; floods that meet are one piece, and a flood with
-// nothing left to grow into is a whole piece. One layer of every growing flood in turn, until
+// nothing left to grow into is a whole piece. 64 faces of every growing flood in turn, until
 // a whole piece holds more than half of the T_b below the value (it is kept), or at most one
 // flood still grows (it is the rest of the rest). Work: about the size of the smaller pieces,
 // not of the whole rest. Each T_b votes for the piece of the first flooded face that holds
