@@ -407,6 +407,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
         pieces = rest_pieces(
             mesh, geometry.topology, field, segment_faces, pairs, c.region, c.value,
             [&](int f) { return w.region_mark[f] == w.region_stamp; }, w.piece_label);
+        std::vector<int>().swap(c.region.faces);  // only the chosen one's are needed (fill_region_faces)
       }
       for (int f : pieces.explored) w.piece_label[f] = -1;
       if (pieces.kept >= 0) {
