@@ -94,6 +94,11 @@ class StrokeNearness {
   int stamp_ = 0;
 };
 
+// Face f has a vertex at or above the value: it is in a region of {F >= value}.
+bool reaches(const Mesh& mesh, const Eigen::VectorXd& field, int f, double value) {
+  return field[mesh.F(f, 0)] >= value || field[mesh.F(f, 1)] >= value || field[mesh.F(f, 2)] >= value;
+}
+
 // The pieces of a candidate's rest (the segment's faces outside its region) that its boundary
 // lines bound, as keep_background_piece cuts them: which piece each line bounds, which one
 // holds most T_b, and how many faces joining the others to the region adds.
@@ -393,10 +398,7 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
         const double value = c.value;
         pieces = rest_pieces(
             mesh, geometry.topology, field, segment_faces, pairs, c.region, value,
-            [&](int f) {
-              return field[mesh.F(f, 0)] >= value || field[mesh.F(f, 1)] >= value || field[mesh.F(f, 2)] >= value;
-            },
-            w.piece_label);
+            [&](int f) { return reaches(mesh, field, f, value); }, w.piece_label);
       } else {
         fill_region_faces(mesh, geometry.topology, field, segment_faces, c);
         if (w.region_mark.size() != static_cast<std::size_t>(mesh.face_count()) ||
@@ -451,9 +453,7 @@ void fill_region_faces(const Mesh& mesh, const EdgeTopology& topology, const Eig
   // Most often the region is the only one of its superlevel set: then it is every segment
   // face with a vertex at or above the value, and a scan finds it. Else a walk.
   const double value = candidate.value;
-  auto above = [&](int f) {
-    return field[mesh.F(f, 0)] >= value || field[mesh.F(f, 1)] >= value || field[mesh.F(f, 2)] >= value;
-  };
+  auto above = [&](int f) { return reaches(mesh, field, f, value); };
   // Chunks in parallel, each listing its faces, then joined in order.
   constexpr int kChunk = 65536;
   const int nf = mesh.face_count(), chunks = (nf + kChunk - 1) / kChunk;
