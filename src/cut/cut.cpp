@@ -392,30 +392,32 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     const std::vector<Polyline>* lines = &c.region.boundary;
     std::vector<Polyline> kept_lines;
     int part_faces = c.region.face_count;
+    length_measure[i - 1] = c.region.length;
     if (options.score_kept_lines && options.sides == CutSides::BackgroundSide && c.region.boundary.size() >= 2) {
-      RestPieces pieces;
-      if (region_count == 1) {  // the region is every segment face with a vertex at or above the value
-        const double value = c.value;
-        pieces = rest_pieces(
-            mesh, geometry.topology, field, segment_faces, pairs, c.region, value,
-            [&](int f) { return reaches(mesh, field, f, value); }, w.piece_label);
-      } else {
+      // The region is every segment face with a vertex at or above the value when it is the
+      // only one of its value; else its faces are marked.
+      const bool only_region = region_count == 1;
+      if (!only_region) {
         fill_region_faces(mesh, geometry.topology, field, segment_faces, c);
         if (w.region_mark.size() != static_cast<std::size_t>(mesh.face_count()) ||
             w.region_stamp == std::numeric_limits<int>::max())
           w.region_mark.assign(mesh.face_count(), 0), w.region_stamp = 0;
         ++w.region_stamp;
         for (int f : c.region.faces) w.region_mark[f] = w.region_stamp;
-        pieces = rest_pieces(
-            mesh, geometry.topology, field, segment_faces, pairs, c.region, c.value,
-            [&](int f) { return w.region_mark[f] == w.region_stamp; }, w.piece_label);
         std::vector<int>().swap(c.region.faces);  // only the chosen one's are needed (fill_region_faces)
       }
+      const double value = c.value;
+      const RestPieces pieces = rest_pieces(
+          mesh, geometry.topology, field, segment_faces, pairs, c.region, value,
+          [&](int f) { return only_region ? reaches(mesh, field, f, value) : w.region_mark[f] == w.region_stamp; },
+          w.piece_label);
       for (int f : pieces.explored) w.piece_label[f] = -1;
       if (pieces.kept >= 0) {
         part_faces += pieces.absorbed_faces(segment_face_count - c.region.face_count);
+        length_measure[i - 1] = 0;
         for (std::size_t l = 0; l < c.region.boundary.size(); ++l)
-          if (pieces.line_piece[l] == pieces.kept) kept_lines.push_back(c.region.boundary[l]);
+          if (pieces.line_piece[l] == pieces.kept)
+            kept_lines.push_back(c.region.boundary[l]), length_measure[i - 1] += kept_lines.back().length();
         lines = &kept_lines;
       }
     }
@@ -430,9 +432,6 @@ std::vector<IsolineCandidate> isoline_candidates(const Mesh& mesh, const MeshGeo
     for (double k : samples) sum += std::min(k, 0.0);
     c.mean_curvature = samples.empty() ? 0 : sum / samples.size();
     curvature_measure[i - 1] = c.mean_curvature;
-    double length = 0;
-    for (const Polyline& line : *lines) length += line.length();
-    length_measure[i - 1] = lines == &c.region.boundary ? c.region.length : length;
   }
   relative_concaveness(candidates, options.selection == IsolineSelection::ICutter ? curvature_measure : length_measure,
                        options.k_gamma);

@@ -141,10 +141,12 @@ MethodOutcome run_method(CutSession& session, const EvalMethod& method, const Cu
   out.chosen = result.chosen;
   std::vector<char> part(mesh.face_count(), 0);
   for (int t : result.part_triangles) part[t] = 1;
-  out.iou = iou(part, truth);
+  // One pass gives the IoU (as iou() computes it) and which way it missed.
   int truth_count = 0, missed = 0, extra = 0;
   for (std::size_t f = 0; f < part.size(); ++f)
     truth_count += truth[f], missed += truth[f] && !part[f], extra += part[f] && !truth[f];
+  const int either = truth_count + extra;
+  out.iou = either ? double(truth_count - missed) / either : 1.0;
   out.missed = truth_count ? double(missed) / truth_count : 0;
   out.extra = truth_count ? double(extra) / truth_count : 0;
   if (diagnose_failure && out.iou < 0.9) {
