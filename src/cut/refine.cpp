@@ -12,8 +12,8 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <tbb/parallel_for.h>
 
-#include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
 #pragma GCC diagnostic pop
 #include <vector>
 
@@ -24,24 +24,54 @@ namespace icutter {
 
 namespace {
 
-using Traits = boost::adjacency_list_traits<boost::vecS, boost::vecS, boost::directedS>;
+// The flow graph in compressed sparse rows: built in one pass from the arcs laid out by
+// source, it builds and walks faster than an adjacency list of small vectors (refine at
+// 1.25M vertices: README "Performance").
+using ArcIndex = std::uint32_t;
+using ArcDescriptor = boost::detail::csr_edge_descriptor<std::uint32_t, ArcIndex>;
 struct NodeData {
   boost::default_color_type color{};
   long distance = 0;
-  Traits::edge_descriptor predecessor;
+  ArcDescriptor predecessor;
 };
 struct ArcData {
   double capacity = 0, residual = 0;
-  Traits::edge_descriptor reverse;
+  ArcDescriptor reverse;
 };
-using FlowGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, NodeData, ArcData>;
+using FlowGraph = boost::compressed_sparse_row_graph<boost::directedS, NodeData, ArcData, boost::no_property,
+                                                     std::uint32_t, ArcIndex>;
 
-// a -> b with `forward` and b -> a with `backward`, each the other's reverse.
-void add_arc_pair(FlowGraph& g, int a, int b, double forward, double backward) {
-  const auto ab = boost::add_edge(a, b, g).first, ba = boost::add_edge(b, a, g).first;
-  g[ab].capacity = forward, g[ba].capacity = backward;
-  g[ab].reverse = ba, g[ba].reverse = ab;
-}
+// Arcs added in pairs (a -> b and b -> a, each the other's reverse), then laid out by source
+// in the order they were added.
+class FlowArcs {
+ public:
+  explicit FlowArcs(int nodes) : out_count_(nodes + 1, 0) {}
+  void add_pair(int a, int b, double forward, double backward) {
+    ends_.emplace_back(a, b), ends_.emplace_back(b, a);
+    capacity_.push_back(forward), capacity_.push_back(backward);
+    ++out_count_[a + 1], ++out_count_[b + 1];
+  }
+  FlowGraph build() const {
+    const std::size_t arcs = ends_.size();
+    std::vector<ArcIndex> next(out_count_.size() - 1, 0);  // per source, its next arc's slot
+    for (std::size_t v = 1; v < next.size(); ++v) next[v] = next[v - 1] + out_count_[v];
+    std::vector<ArcIndex> slot(arcs);
+    for (std::size_t k = 0; k < arcs; ++k) slot[k] = next[ends_[k].first]++;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> sorted(arcs);
+    std::vector<ArcData> data(arcs);
+    for (std::size_t k = 0; k < arcs; ++k) {
+      sorted[slot[k]] = ends_[k];
+      data[slot[k]].capacity = capacity_[k];
+      data[slot[k]].reverse = ArcDescriptor(ends_[k].second, slot[k ^ 1]);  // pairs are 2j, 2j + 1
+    }
+    return FlowGraph(boost::edges_are_sorted, sorted.begin(), sorted.end(), data.begin(), out_count_.size() - 1);
+  }
+
+ private:
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ends_;
+  std::vector<double> capacity_;
+  std::vector<ArcIndex> out_count_;  // out_count_[v + 1]: arcs leaving v
+};
 
 // exp(-d^2 / radius^2), d the distance to the nearest stroke line (a lone point is a line of
 // one point), from a hash grid of cells 3 radius wide (farther lines add less than exp(-9)).
@@ -260,18 +290,19 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   if (!any_moves) return part;
 
   const int source = n, sink = n + 1;  // source: the part's side
-  FlowGraph g(n + 2);
+  FlowArcs arcs(n + 2);
   for (const Link& l : links) {
     const double crease = d_mean > 0 && l.d > 0 ? std::pow(l.d / d_mean, costs.crease_power) : 0;
     const double discount = std::max(stroke_pull * l.near, plane_pull * (1 - l.near) * l.plane);
     const double capacity = (1 - discount) * l.length / (1 + crease);
     if (l.g >= 0)
-      add_arc_pair(g, node[l.f], node[l.g], capacity, capacity);
+      arcs.add_pair(node[l.f], node[l.g], capacity, capacity);
     else if (l.g == -1)
-      add_arc_pair(g, source, node[l.f], capacity, 0);
+      arcs.add_pair(source, node[l.f], capacity, 0);
     else
-      add_arc_pair(g, node[l.f], sink, capacity, 0);
+      arcs.add_pair(node[l.f], sink, capacity, 0);
   }
+  FlowGraph g = arcs.build();
   boost::boykov_kolmogorov_max_flow(g, boost::get(&ArcData::capacity, g), boost::get(&ArcData::residual, g),
                                     boost::get(&ArcData::reverse, g), boost::get(&NodeData::predecessor, g),
                                     boost::get(&NodeData::color, g), boost::get(&NodeData::distance, g),
