@@ -28,7 +28,10 @@ namespace {
 // source, it builds and walks faster than an adjacency list of small vectors (refine at
 // 1.25M vertices: README "Performance").
 using ArcIndex = std::uint32_t;
-using ArcDescriptor = boost::detail::csr_edge_descriptor<std::uint32_t, ArcIndex>;
+// The arc descriptor does not depend on the properties; a bare graph names it.
+using ArcDescriptor = boost::graph_traits<
+    boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property, boost::no_property,
+                                       std::uint32_t, ArcIndex>>::edge_descriptor;
 struct NodeData {
   boost::default_color_type color{};
   long distance = 0;
