@@ -157,7 +157,7 @@ RestPieces rest_pieces(const Mesh& mesh, const EdgeTopology& topology, const Eig
     for (const EdgePoint& p : region.boundary[l].points) centre[l] += p.position;
     centre[l] /= std::max<std::size_t>(1, region.boundary[l].points.size());
   }
-  std::vector<Eigen::Vector3d> target(lines);
+  std::vector<Eigen::Vector3d> target = centre;  // a lone line grows towards its own centre
   for (int l = 0; l < lines; ++l) {
     double nearest = std::numeric_limits<double>::infinity();
     for (int o = 0; o < lines; ++o)
@@ -229,10 +229,8 @@ RestPieces rest_pieces(const Mesh& mesh, const EdgeTopology& topology, const Eig
             if (in_rest(g)) label_face(g, l);
           } else if (const int other = find(label[g]); other != l) {
             parent[other] = l;
-            for (const Entry& e : frontier[other]) {
-              frontier[l].push_back(e);
-              std::push_heap(frontier[l].begin(), frontier[l].end(), std::greater<Entry>());
-            }
+            frontier[l].insert(frontier[l].end(), frontier[other].begin(), frontier[other].end());
+            std::make_heap(frontier[l].begin(), frontier[l].end(), std::greater<Entry>());
             frontier[other].clear();
           }
         });
