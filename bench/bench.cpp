@@ -156,7 +156,7 @@ CutFile simulated_strokes(const CutSession& session, const std::string& seg_path
     if (area < 0.02 * total_area || area > 0.45 * total_area) continue;
     const auto loops = part_boundary_loops(mesh, session.geometry().topology, part);
     if (loops.size() != 1) continue;
-    const auto stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), loops[0]);
+    const auto stroke = simulate_stroke(mesh, session.raycaster(), loops[0]);
     if (!stroke) continue;
     CutSpec spec;
     spec.camera = stroke->camera;

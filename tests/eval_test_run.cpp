@@ -101,7 +101,7 @@ TEST(SimulatedUser, APartBoundedByTwoLoopsIsCutWithAStrokeAlongEach) {
   view.offset_px = 3;
   view.wobble_px = 3;
   view.seed = 7;
-  const auto strokes = simulate_strokes(mesh, geometry, session.raycaster(), parts[0].loops, view);
+  const auto strokes = simulate_strokes(mesh, session.raycaster(), parts[0].loops, view);
   ASSERT_TRUE(strokes);
   ASSERT_EQ(strokes->strokes.size(), 2u);
   EXPECT_GT(strokes->visible_fraction, 0.2);
@@ -125,6 +125,33 @@ TEST(SimulatedUser, APartBoundedByTwoLoopsIsCutWithAStrokeAlongEach) {
   EXPECT_GT(double(both) / either, 0.9);
 }
 
+// Regression (PSB 1, a foot: the ankle's loop of short edges on a body of long ones). A thin
+// finely meshed rod beside a coarse ball: the camera zooms by the loop's own edges, and the
+// far half of the rod's ring is hidden. With the mesh's mean edge (the ball's long edges
+// make it several rod widths) the ring was a few pixels across and passed for visible all
+// round, so the stroke ran down the near side and back up the far one.
+TEST(SimulatedUser, AThinLimbOnACoarseMeshIsSeenCloseAndFromOneSide) {
+  const int around = 24;
+  Mesh rod = cylinder(0.05, 1.0, around, 41, true);
+  Mesh ball = icosphere(20, 1);
+  ball.V.col(0).array() += 60;
+  const Mesh mesh = merge_meshes(rod, ball);
+  const MeshGeometry geometry = compute_geometry(mesh);
+  ASSERT_GT(2.5 * geometry.mean_edge_length, 0.1);  // the old tolerance spanned the rod
+  const RayCaster raycaster(mesh);
+  std::vector<int> ring;  // the middle ring, z = 0
+  for (int i = 0; i < around; ++i) ring.push_back(20 * around + i);
+  const auto stroke = simulate_stroke(mesh, raycaster, ring);  // clean: no roughening
+  ASSERT_TRUE(stroke);
+  EXPECT_GT(stroke->visible_fraction, 0.3);
+  EXPECT_LT(stroke->visible_fraction, 0.7);
+  Eigen::AlignedBox2d extent;
+  for (const auto& p : stroke->stroke) extent.extend(p);
+  // Zoomed until the ring's 24 edges are max_edge_px each: about 90 px across (the ball's
+  // edges would have made it 3 px, too short for a stroke).
+  EXPECT_GT(extent.sizes().maxCoeff(), 60);
+}
+
 // A sphere's equator behind a wall around it is hidden from every side view, and seen
 // from 50 degrees above only when steep views are allowed.
 TEST(SimulatedUser, SteepViewsSeeALoopBehindAWall) {
@@ -142,10 +169,10 @@ TEST(SimulatedUser, SteepViewsSeeALoopBehindAWall) {
   const auto parts = ground_truth_parts(mesh, geometry, labels, 0.0, 1.0, &sphere);
   ASSERT_EQ(parts.size(), 2u);  // both hemispheres within the sphere
   StrokeSimulation side;
-  EXPECT_FALSE(simulate_stroke(mesh, geometry, raycaster, parts[0].loops[0], side));
+  EXPECT_FALSE(simulate_stroke(mesh, raycaster, parts[0].loops[0], side));
   StrokeSimulation steep = side;
   steep.steep_views = true;
-  const auto stroke = simulate_stroke(mesh, geometry, raycaster, parts[0].loops[0], steep);
+  const auto stroke = simulate_stroke(mesh, raycaster, parts[0].loops[0], steep);
   ASSERT_TRUE(stroke);
   EXPECT_GT(stroke->visible_fraction, 0.1);
   const Eigen::Vector3d eye = stroke->camera.ray(400, 300).origin;
@@ -190,13 +217,17 @@ TEST(FullSegmentation, ArcsOfATorusAreCutTwoLoopsFirstAndABallApartIsUnbounded) 
   EXPECT_EQ(full.planned, 2);
   EXPECT_EQ(full.made, 2);
   EXPECT_NEAR(full.left_unbounded, plan.unbounded, 1e-9);
-  // The floor is the ball merged with the largest arc; the cuts come near it.
+  // The floor is the ball merged with the largest arc. A torus has no crease to cut along,
+  // so where each cut lands along the tube is the stroke's and the field's guess (a 20%
+  // smaller visibility tolerance moved it by hundreds of faces: 1 - RI 0.145 against the
+  // floor's 0.119 and no cut's 0.733): the cuts must come most of the way to the floor.
   std::vector<int> floor = labels;
   for (int& l : floor) l = l == 3 ? 0 : l;
   EXPECT_NEAR(full.plan_rand_error, rand_index_error(floor, labels), 1e-12);
   EXPECT_GT(full.plan_rand_error, 0);
-  EXPECT_LT(full.scores.rand_index_error, full.plan_rand_error + 0.02);
-  EXPECT_LT(full.plan_rand_error, rand_index_error(std::vector<int>(labels.size(), 0), labels));
+  const double no_cut = rand_index_error(std::vector<int>(labels.size(), 0), labels);
+  EXPECT_LT(full.plan_rand_error, no_cut);
+  EXPECT_LT(full.scores.rand_index_error, full.plan_rand_error + 0.1 * (no_cut - full.plan_rand_error));
 }
 
 TEST(Render, SphereInTheMiddleBackgroundInTheCornerPngRoundTrip) {

@@ -138,7 +138,7 @@ std::optional<CutRequest> messy_stroke(const CutSession& session, Place place) {
     auto loops = part_boundary_loops(mesh, session.geometry().topology, part);
     std::sort(loops.begin(), loops.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
     for (const auto& loop : loops) {
-      if (auto simulated = simulate_stroke(mesh, session.geometry(), session.raycaster(), loop)) {
+      if (auto simulated = simulate_stroke(mesh, session.raycaster(), loop)) {
         request.camera = simulated->camera;
         request.strokes = {simulated->stroke};
         return request;

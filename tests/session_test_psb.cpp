@@ -226,7 +226,7 @@ TEST(PsbSession, StrokesAlongHumanPartBoundariesCutThoseParts) {
     const Mesh& mesh = session.mesh();
     ASSERT_EQ(static_cast<int>(seg.size()), mesh.input_face_count) << seg_path;
     for (const GroundTruthPart& part : ground_truth_parts(mesh, session.geometry(), triangle_labels(mesh, seg))) {
-      const auto stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), part.loops[0]);
+      const auto stroke = simulate_stroke(mesh, session.raycaster(), part.loops[0]);
       if (!stroke) {
         ++without_view;
         ++without_view_in[category_of(id)];
@@ -342,7 +342,7 @@ TEST(PsbSession, FastFieldEqualsPerPairFieldOnRealMeshes) {
     for (double max_edge_px : {simulation.max_edge_px, 50.0}) {
       simulation.max_edge_px = max_edge_px;
       for (const GroundTruthPart& part : ground_truth_parts(mesh, session.geometry(), triangle_labels(mesh, seg)))
-        if ((stroke = simulate_stroke(mesh, session.geometry(), session.raycaster(), part.loops[0], simulation))) {
+        if ((stroke = simulate_stroke(mesh, session.raycaster(), part.loops[0], simulation))) {
           label = part.label;
           break;
         }

@@ -37,7 +37,7 @@ struct StrokeSimulation {
   int width = 800, height = 600;
   double fov_y_deg = 40;
   double fill = 0.45;       // the loop's extent as a fraction of the image height
-  double max_edge_px = 12;  // zoom no closer than mean mesh edges of this many pixels
+  double max_edge_px = 12;  // zoom no closer than the loops' mean edge at this many pixels
   // When no view within 25 degrees of the loop's plane shows it, try 50 and 75 degrees.
   bool steep_views = false;
   // Roughening, all 0 for a clean stroke along the visible boundary.
@@ -69,15 +69,16 @@ struct SimulatedStrokes {
 // such as a cup's handle, is cut with one stroke at each end. The camera looks at the
 // loops' points from the side (around the normal of their best-fit plane, at elevations 0
 // and +-25 degrees, then, with steep_views, +-50 and +-75), far enough that they fill
-// `fill` of the view (then half that); of the views that show an arc of at least 4 points
-// and 30 px of every loop, the one showing the most loop points wins. nullopt when none.
-std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeometry& geometry,
-                                                 const RayCaster& raycaster, const std::vector<std::vector<int>>& loops,
+// `fill` of the view (then half that) but no closer than where the loops' mean edge is
+// max_edge_px; a loop point is seen when the ray to it first hits the mesh within 2.5 of
+// the loops' mean edges of it. Of the views that show an arc of at least 4 points and 30 px
+// of every loop, the one showing the most loop points wins. nullopt when none.
+std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const RayCaster& raycaster,
+                                                 const std::vector<std::vector<int>>& loops,
                                                  const StrokeSimulation& options = {});
 
 // simulate_strokes for one loop.
-std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
-                                               const RayCaster& raycaster, const std::vector<int>& loop,
-                                               const StrokeSimulation& options = {});
+std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const RayCaster& raycaster,
+                                               const std::vector<int>& loop, const StrokeSimulation& options = {});
 
 }  // namespace icutter

@@ -226,7 +226,7 @@ FullPlan plan_full_segmentation(const CutSession& session, const std::vector<int
     bool cut = false;
     for (const GroundTruthPart& part : parts) {
       if (part.label == largest || area[part.label] < kTinyPart * total) continue;
-      auto strokes = simulate_strokes(mesh, geometry, session.raycaster(), part.loops, view);
+      auto strokes = simulate_strokes(mesh, session.raycaster(), part.loops, view);
       if (!strokes) {
         without_view.insert(part.label);
         continue;
@@ -358,7 +358,7 @@ UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vec
     const std::vector<int>& labels = humans[k];
     for (const GroundTruthPart& part : ground_truth_parts(mesh, geometry, labels)) {
       auto t = std::chrono::steady_clock::now();
-      const auto clean = simulate_stroke(mesh, geometry, main.raycaster(), part.loops[0], view);
+      const auto clean = simulate_stroke(mesh, main.raycaster(), part.loops[0], view);
       out.info.simulate_ms += ms_since(t);
       if (!clean) {
         ++out.without_view;

@@ -211,7 +211,7 @@ DemoShape demo_shape(int resolution) {
     auto longest = std::max_element(loops.begin(), loops.end(), [](auto& a, auto& b) { return a.size() < b.size(); });
     StrokeSimulation view;
     view.max_edge_px = 5;  // the demo is fine: zoomed to the part, the window spans many edges
-    auto stroke = simulate_stroke(demo.mesh, geometry, raycaster, *longest, view);
+    auto stroke = simulate_stroke(demo.mesh, raycaster, *longest, view);
     if (!stroke) continue;
     CutSpec spec;
     spec.camera = stroke->camera;

@@ -100,10 +100,12 @@ std::optional<std::pair<Stroke, int>> visible_arc(const Camera& camera, const Ra
   std::vector<char> visible(n, 0);
   std::vector<Eigen::Vector2d> pixels(n);
   for (int k = 0; k < n; ++k) {
-    auto px = camera.project(smooth[k]);
-    if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height) continue;
+    // The hand draws the smoothed point; the boundary point itself is what must be seen
+    // (the ray through the smoothed one grazes the surface near a silhouette).
+    auto px = camera.project(smooth[k]), at = camera.project(points[k]);
+    if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height || !at) continue;
     pixels[k] = *px;
-    auto hit = raycaster.first_hit(camera.ray(px->x(), px->y()));
+    auto hit = raycaster.first_hit(camera.ray(at->x(), at->y()));
     visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
   }
   const auto [start, length] = longest_run(visible);
@@ -118,8 +120,8 @@ std::optional<std::pair<Stroke, int>> visible_arc(const Camera& camera, const Ra
 
 }  // namespace
 
-std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeometry& geometry,
-                                                 const RayCaster& raycaster, const std::vector<std::vector<int>>& loops,
+std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const RayCaster& raycaster,
+                                                 const std::vector<std::vector<int>>& loops,
                                                  const StrokeSimulation& options) {
   if (loops.empty()) return std::nullopt;
   for (const auto& loop : loops)
@@ -151,7 +153,16 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeo
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   const Eigen::Vector3d axis = eig.eigenvectors().col(0);  // the loops' best-fit plane normal
   const Eigen::Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
-  const double tolerance = 2.5 * geometry.mean_edge_length;
+  // The loops' own edge length, not the mesh's mean: on a mesh whose triangles differ in
+  // size (a fine ankle on a coarse body, a bearing's cap ringed by long slivers) the mean
+  // would keep the camera far from a small loop and let the tolerance below span a thin
+  // limb, so that the hidden half of its loop passed for visible and the stroke ran round
+  // both sides of it.
+  double loop_edge = 0;
+  for (const auto& loop : points)
+    for (std::size_t k = 0; k < loop.size(); ++k) loop_edge += (loop[(k + 1) % loop.size()] - loop[k]).norm();
+  loop_edge /= total;
+  const double tolerance = 2.5 * loop_edge;
 
   std::optional<SimulatedStrokes> best;
   int best_visible = 0;
@@ -162,11 +173,11 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeo
                           : std::vector<std::vector<int>>{{0, 25, -25}};
   for (std::size_t round = 0; round < elevation_rounds.size() && !best; ++round)
     for (double fill : {options.fill, options.fill / 2}) {
-      // Close enough that the loops fill the view, but not so close that mesh edges grow
+      // Close enough that the loops fill the view, but not so close that their edges grow
       // past max_edge_px: the sampling window (25 to 50 px) must span several edges.
       const double tan_half = std::tan(options.fov_y_deg * M_PI / 360.0);
-      const double distance = std::max(
-          radius / tan_half / fill, geometry.mean_edge_length * options.height / (2 * tan_half * options.max_edge_px));
+      const double distance =
+          std::max(radius / tan_half / fill, loop_edge * options.height / (2 * tan_half * options.max_edge_px));
       for (int elevation : elevation_rounds[round]) {
         for (int step = 0; step < 12; ++step) {
           const double angle = step * M_PI / 6;
@@ -207,10 +218,9 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const MeshGeo
   return best;
 }
 
-std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const MeshGeometry& geometry,
-                                               const RayCaster& raycaster, const std::vector<int>& loop,
-                                               const StrokeSimulation& options) {
-  auto views = simulate_strokes(mesh, geometry, raycaster, {loop}, options);
+std::optional<SimulatedStroke> simulate_stroke(const Mesh& mesh, const RayCaster& raycaster,
+                                               const std::vector<int>& loop, const StrokeSimulation& options) {
+  auto views = simulate_strokes(mesh, raycaster, {loop}, options);
   if (!views) return std::nullopt;
   return SimulatedStroke{views->camera, std::move(views->strokes[0]), views->visible_fraction};
 }

@@ -96,7 +96,7 @@ int mesh(const std::string& path, const std::string& seg_path, int count, const 
     if (area < 0.02 * total || area > 0.45 * total) continue;
     const auto loops = part_boundary_loops(m, session.geometry().topology, truth);
     if (loops.size() != 1) continue;
-    const auto simulated = simulate_stroke(m, session.geometry(), session.raycaster(), loops[0]);
+    const auto simulated = simulate_stroke(m, session.raycaster(), loops[0]);
     if (!simulated) continue;
     try {
       const double score = cut_and_apply(session, simulated->camera, simulated->stroke, truth, 0.95);
