@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdio>
 #include <set>
 #include <type_traits>
@@ -56,6 +58,130 @@ TEST_F(DemoTest, EachStrokeAlongAJunctionCutsOffThatPart) {
                            << ", chosen isoline " << result.chosen;
   }
   EXPECT_EQ(session.label_count(), 9);
+}
+
+// A cut drawn as two strokes, the second the other way round (a refining stroke's direction
+// is the user's whim): its foreground would be the first stroke's background, and its
+// pairs would cancel the first's. It is turned, and the cut is the one of two strokes
+// drawn alike.
+TEST_F(DemoTest, AStrokeDrawnTheOtherWayRoundIsTurned) {
+  for (std::size_t c : {std::size_t(0), std::size_t(2), demo_->cuts.cuts.size() - 1}) {
+    const CutSpec& spec = demo_->cuts.cuts[c];
+    ASSERT_EQ(spec.strokes.size(), 1u);
+    const Stroke& whole = spec.strokes[0];
+    const std::size_t half = whole.size() / 2;
+    CutRequest alike = to_request(spec);
+    alike.strokes = {Stroke(whole.begin(), whole.begin() + half + 1), Stroke(whole.begin() + half, whole.end())};
+    CutRequest reversed = alike;
+    std::reverse(reversed.strokes[1].begin(), reversed.strokes[1].end());
+    CutSession session(demo_->mesh);
+    const CutResult a = session.cut(alike), b = session.cut(reversed);
+    EXPECT_TRUE(a.turned_strokes.empty()) << "cut " << c;
+    EXPECT_EQ(b.turned_strokes, std::vector<int>{1}) << "cut " << c;
+    // Every pair of the turned stroke has its T_f on the part's side, as the first's have.
+    std::set<int> foreground_a, foreground_b;
+    for (const VertexPair& p : a.pairs) foreground_a.insert(p.foreground);
+    for (const VertexPair& p : b.pairs) foreground_b.insert(p.foreground);
+    int shared = 0;
+    for (int v : foreground_b) shared += foreground_a.count(v);
+    EXPECT_GT(shared, 0.7 * foreground_b.size()) << "cut " << c;  // the halves are resampled from either end
+    std::vector<int> labels_a(demo_->mesh.face_count(), 0), labels_b = labels_a;
+    for (int t : a.part_triangles) labels_a[t] = 1;
+    for (int t : b.part_triangles) labels_b[t] = 1;
+    EXPECT_GT(iou(labels_b, 1, labels_a, 1), 0.97) << "cut " << c;
+    const int part = demo_->cut_part[c];
+    EXPECT_NEAR(iou(labels_b, 1, demo_->part_of_face, part), iou(labels_a, 1, demo_->part_of_face, part), 0.02)
+        << "cut " << c;
+  }
+}
+
+// A refining stroke drawn after turning the model: the second half of each junction's
+// stroke is seen from 35 degrees further round (its surface points projected into that
+// view, and drawn the other way round), with that view as its stroke camera. The cut is
+// the one of the whole stroke in one view.
+TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
+  CutSession session(demo_->mesh);
+  for (std::size_t c : {std::size_t(0), std::size_t(2), demo_->cuts.cuts.size() - 1}) {
+    const CutSpec& spec = demo_->cuts.cuts[c];
+    const Camera& first = spec.camera;
+    std::vector<Eigen::Vector3d> points;  // the stroke's surface points
+    std::vector<Eigen::Vector2d> pixels;
+    for (const Eigen::Vector2d& p : spec.strokes[0]) {
+      const Ray ray = first.ray(p.x(), p.y());
+      if (auto hit = session.raycaster().first_hit(ray)) points.push_back(hit->point), pixels.push_back(p);
+    }
+    ASSERT_GT(points.size(), 10u);
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& p : points) centre += p / points.size();
+    const Eigen::Matrix4d to_world = first.view().inverse();
+    const Eigen::Vector3d eye = to_world.block<3, 1>(0, 3), up = to_world.block<3, 1>(0, 1);
+    const Eigen::Vector3d turned_eye = centre + Eigen::AngleAxisd(35 * M_PI / 180, up) * (eye - centre);
+    const Camera second = Camera::look_at(first.width(), first.height(), turned_eye, centre, up, 40);
+    const std::size_t half = points.size() / 2;
+    Stroke near_half(pixels.begin(), pixels.begin() + half + 1), far_half;
+    for (std::size_t k = points.size(); k-- > half;) {  // the other way round
+      const auto px = second.project(points[k]);
+      ASSERT_TRUE(px);
+      const auto hit = session.raycaster().first_hit(second.ray(px->x(), px->y()));
+      if (hit && (hit->point - points[k]).norm() < 1e-6 + 0.05 * (eye - centre).norm()) far_half.push_back(*px);
+    }
+    ASSERT_GT(far_half.size(), 5u) << "cut " << c;
+    CutRequest one_view = to_request(spec), two_views = one_view;
+    two_views.strokes = {near_half, far_half};
+    two_views.stroke_cameras = {first, second};
+    const CutResult a = session.cut(one_view), b = session.cut(two_views);
+    EXPECT_EQ(b.turned_strokes, std::vector<int>{1}) << "cut " << c;
+    std::vector<int> labels_a(demo_->mesh.face_count(), 0), labels_b = labels_a;
+    for (int t : a.part_triangles) labels_a[t] = 1;
+    for (int t : b.part_triangles) labels_b[t] = 1;
+    EXPECT_GT(iou(labels_b, 1, labels_a, 1), 0.95) << "cut " << c;
+    // In the first view only, the far half's pixels miss or land elsewhere.
+    CutRequest wrong = two_views;
+    wrong.stroke_cameras.clear();
+    try {
+      const CutResult w = session.cut(wrong);
+      std::vector<int> labels_w(demo_->mesh.face_count(), 0);
+      for (int t : w.part_triangles) labels_w[t] = 1;
+      EXPECT_LT(iou(labels_w, 1, labels_a, 1), iou(labels_b, 1, labels_a, 1)) << "cut " << c;
+    } catch (const Error&) {
+    }
+  }
+}
+
+// The stroke cameras in the cut file: null is the cut's camera; the count must match.
+TEST(CutFile, StrokeCamerasRoundTripAndAreCheckedPerStroke) {
+  const nlohmann::json camera = {{"width", 100},        {"height", 80},    {"eye", {0, 0, 3}},
+                                 {"target", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_y_deg", 40}};
+  nlohmann::json other = camera;
+  other["eye"] = {3, 0, 0};
+  nlohmann::json cut = {{"camera", camera},
+                        {"strokes", {{{10, 10}, {20, 20}}, {{30, 30}, {40, 40}}}},
+                        {"stroke_cameras", {nullptr, other}}};
+  const CutFile file = parse_cut_file(cut);
+  ASSERT_EQ(file.cuts[0].stroke_cameras.size(), 2u);
+  EXPECT_EQ(file.cuts[0].stroke_cameras[0].view(), file.cuts[0].camera.view());
+  EXPECT_NE(file.cuts[0].stroke_cameras[1].view(), file.cuts[0].camera.view());
+  const CutFile again = parse_cut_file(cut_file_json(file));
+  ASSERT_EQ(again.cuts[0].stroke_cameras.size(), 2u);
+  EXPECT_TRUE(again.cuts[0].stroke_cameras[1].view().isApprox(file.cuts[0].stroke_cameras[1].view()));
+  EXPECT_TRUE(to_request(again.cuts[0]).stroke_cameras[1].view().isApprox(file.cuts[0].stroke_cameras[1].view()));
+  EXPECT_FALSE(cut_file_json(parse_cut_file({{"camera", camera}, {"strokes", cut["strokes"]}}))["cuts"][0].contains(
+      "stroke_cameras"));
+  auto message = [&](nlohmann::json j) {
+    try {
+      parse_cut_file(j);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.status(), Status::InvalidCutFile);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  nlohmann::json short_list = cut;
+  short_list["stroke_cameras"] = {other};
+  EXPECT_NE(message(short_list).find("stroke_cameras"), std::string::npos);
+  nlohmann::json bad_camera = cut;
+  bad_camera["stroke_cameras"][1].erase("eye");
+  EXPECT_NE(message(bad_camera).find("stroke_cameras[1]"), std::string::npos) << message(bad_camera);
 }
 
 TEST_F(DemoTest, FastFieldEqualsThePapersPerPairField) {

@@ -14,6 +14,9 @@ namespace icutter {
 struct CutSpec {
   Camera camera = Camera::look_at(1, 1, {0, 0, 1}, {0, 0, 0}, {0, 1, 0}, 45);
   std::vector<Stroke> strokes;
+  // Our extension of FORMATS.md, the key "stroke_cameras": one camera (or null: the cut's)
+  // per stroke, for strokes drawn in different views. Empty when the key is absent.
+  std::vector<Camera> stroke_cameras;
   bool flip = false;
   int isoline = 0;  // 0: automatic
   std::optional<FieldMethod> method;

@@ -30,6 +30,9 @@ struct SessionOptions {
 struct CutRequest {
   Camera camera = Camera::look_at(1, 1, {0, 0, 1}, {0, 0, 0}, {0, 1, 0}, 45);
   std::vector<Stroke> strokes;
+  // Empty: every stroke was drawn in `camera`. Else one per stroke: the view it was drawn
+  // in (the user turned the model between strokes to refine the cut from another side).
+  std::vector<Camera> stroke_cameras;
   bool flip = false;  // take the other side as the part
   int isoline = 0;    // 1..N: the user's choice of isoline; 0: the best by score
   FieldMethod method = FieldMethod::Fast;
@@ -47,6 +50,7 @@ struct CutTimings {     // milliseconds
 struct CutResult {
   int segment = 0;  // the label the strokes lie on
   std::vector<StrokeSample> samples;
+  std::vector<int> turned_strokes;  // drawn the other way round: foreground and background swapped
   std::vector<VertexPair> pairs;
   Eigen::VectorXd field;  // #V, 0 outside the segment
   std::vector<IsolineCandidate> candidates;

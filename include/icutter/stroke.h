@@ -58,6 +58,10 @@ struct SamplingContext {
   const Eigen::VectorXd* kmin = nullptr;                  // #V
   const std::vector<char>* concave = nullptr;             // #V
   const std::vector<int>* component_of_vertex = nullptr;  // #V
+  // Empty or null: every stroke was drawn in `camera`. Else one per stroke, the view each
+  // was drawn in (a refining stroke from another side); a count that differs from the
+  // strokes' throws Error(InvalidCutFile).
+  const std::vector<Camera>* stroke_cameras = nullptr;
 };
 
 // Stroke pixels with a coordinate beyond this (ten times the largest camera) are skipped
@@ -85,6 +89,18 @@ std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples);
 std::vector<std::vector<Eigen::Vector3d>> stroke_surface_lines(const Mesh& mesh,
                                                                const std::vector<StrokeSample>& samples,
                                                                double max_gap);
+
+// Makes every stroke's foreground the same side of the cut. A sample's T_f lies on the
+// side its stroke's normal points to, which is set by the direction the stroke was drawn
+// in, so a refining stroke drawn the other way round (or from another view) would put its
+// T_f where the first stroke has its T_b, and its pairs would cancel the first stroke's in
+// the averaged field. The reference is the first stroke with used pairs; every other
+// stroke whose used pairs lean the other way in the reference's averaged field (the sum of
+// mu (F(T_f) - F(T_b)) is negative) is turned: T_f and T_b, their pixels and the normals of
+// all its samples swap sides. A stroke on which the field is flat (another component) is
+// left as drawn. One field solve when two or more strokes have pairs, none otherwise.
+// Returns the strokes turned, in increasing order.
+std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const HarmonicSolver& solver);
 
 // Drops the used pairs with a vertex outside `vertex_allowed` (#V), with that reason.
 void restrict_pairs(std::vector<StrokeSample>& samples, const std::vector<char>& vertex_allowed,

@@ -43,6 +43,23 @@ CutSpec parse_cut(const json& j, const std::string& where) {
   if (!strokes.is_array()) bad(where + ".strokes", "must be an array of strokes");
   for (std::size_t s = 0; s < strokes.size(); ++s)
     spec.strokes.push_back(parse_stroke(strokes[s], where + ".strokes[" + std::to_string(s) + "]"));
+  if (j.contains("stroke_cameras")) {
+    const json& cameras = j["stroke_cameras"];
+    if (!cameras.is_array() || cameras.size() != spec.strokes.size())
+      bad(where + ".stroke_cameras", "must be an array of one camera (or null) per stroke");
+    for (std::size_t s = 0; s < cameras.size(); ++s) {
+      if (cameras[s].is_null()) {
+        spec.stroke_cameras.push_back(spec.camera);
+        continue;
+      }
+      try {
+        spec.stroke_cameras.push_back(Camera::from_json(cameras[s]));
+      } catch (const Error& e) {
+        throw Error(e.status(),
+                    where + (where.empty() ? "" : ".") + "stroke_cameras[" + std::to_string(s) + "]." + e.what());
+      }
+    }
+  }
   if (j.contains("flip")) {
     if (!j["flip"].is_boolean()) bad(where + ".flip", "must be true or false");
     spec.flip = j["flip"].get<bool>();
@@ -133,6 +150,11 @@ json cut_file_json(const CutFile& file) {
       strokes.push_back(stroke);
     }
     json cut = {{"camera", spec.camera.to_json()}, {"strokes", strokes}};
+    if (!spec.stroke_cameras.empty()) {
+      json cameras = json::array();
+      for (const Camera& c : spec.stroke_cameras) cameras.push_back(c.to_json());
+      cut["stroke_cameras"] = cameras;
+    }
     if (spec.flip) cut["flip"] = true;
     if (spec.isoline) cut["isoline"] = spec.isoline;
     if (spec.method) cut["method"] = field_method_name(*spec.method);
@@ -145,6 +167,7 @@ CutRequest to_request(const CutSpec& spec, std::optional<FieldMethod> method_ove
   CutRequest request;
   request.camera = spec.camera;
   request.strokes = spec.strokes;
+  request.stroke_cameras = spec.stroke_cameras;
   request.flip = spec.flip;
   request.isoline = spec.isoline;
   request.method = method_override ? *method_override : spec.method.value_or(FieldMethod::Fast);
@@ -198,6 +221,7 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
             {"segment_area", result.segment_area},
             {"is_region_above_isoline", result.part_is_region}}},
           {"flip", result.flipped},
+          {"turned_strokes", result.turned_strokes},
           {"pairs", {{"used", used}, {"dropped", dropped}}},
           {"isolines", isolines},
           {"chosen", result.chosen},

@@ -130,6 +130,7 @@ CutResult CutSession::cut(const CutRequest& request) {
   auto t = std::chrono::steady_clock::now();
   SamplingContext context{&request.camera, raycaster_.get(), &geometry_.curvatures.kmin, &geometry_.concave,
                           &geometry_.components.of_vertex};
+  context.stroke_cameras = &request.stroke_cameras;
   result.samples = sample_strokes(request.strokes, context, options_.sampling);
   // The segment the strokes lie on: the label most of the stroke samples hit.
   std::map<int, int> votes;
@@ -154,6 +155,7 @@ CutResult CutSession::cut(const CutRequest& request) {
       s.used = false;
       s.dropped_because = "the foreground and background points lie on different components";
     }
+  result.turned_strokes = orient_strokes_alike(result.samples, *seg.solver);
   result.pairs = used_pairs(result.samples);
   result.timings.sampling = ms_since(t) - result.timings.factor;
   if (result.pairs.empty()) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 #include "icutter/status.h"
@@ -69,7 +70,12 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
   }
   const int budget = std::max(1, options.max_samples - static_cast<int>(strokes.size()));
   const double spacing = std::max(options.d_st, length / budget);
+  if (context.stroke_cameras && !context.stroke_cameras->empty() && context.stroke_cameras->size() != strokes.size())
+    throw Error(Status::InvalidCutFile, std::to_string(context.stroke_cameras->size()) + " stroke cameras for " +
+                                            std::to_string(strokes.size()) + " strokes");
   for (int s = 0; s < static_cast<int>(strokes.size()); ++s) {
+    SamplingContext in_view = context;  // the view stroke s was drawn in
+    if (context.stroke_cameras && !context.stroke_cameras->empty()) in_view.camera = &(*context.stroke_cameras)[s];
     const std::vector<Eigen::Vector2d> points = resample_polyline(cleaned[s], spacing);
     const int n = static_cast<int>(points.size());
     Eigen::Vector2d previous_normal = Eigen::Vector2d::Zero();
@@ -89,7 +95,7 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
       // flips: keep the foreground on the same side instead of swapping it at each turn.
       if (sample.normal.dot(previous_normal) < 0) sample.normal = -sample.normal;
       if (sample.normal.allFinite() && sample.normal.squaredNorm() > 0.5) previous_normal = sample.normal;
-      const Projection centre = project(context, sample.pixel);
+      const Projection centre = project(in_view, sample.pixel);
       sample.vertex = centre.vertex;
       sample.face = centre.face;
       const bool concave = centre.vertex >= 0 && (*context.concave)[centre.vertex];
@@ -100,7 +106,7 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
         double best = 0;
         for (int step = 0; step <= 2 * m; ++step) {
           const int j = (step % 2 == 1) ? -(step + 1) / 2 : step / 2;  // 0, -1, 1, -2, 2, ...
-          const Projection p = j == 0 ? centre : project(context, sample.pixel + j * sample.d_nr * sample.normal);
+          const Projection p = j == 0 ? centre : project(in_view, sample.pixel + j * sample.d_nr * sample.normal);
           if (p.vertex < 0) continue;
           const double kmin = (*context.kmin)[p.vertex];
           if (kmin < best) best = kmin, k = j;
@@ -112,8 +118,8 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
       const double d_fb = (m + std::abs(placed_k)) * sample.d_nr;
       sample.foreground_pixel = feature + d_fb * sample.normal;
       sample.background_pixel = feature - d_fb * sample.normal;
-      const Projection f = project(context, sample.foreground_pixel);
-      const Projection b = project(context, sample.background_pixel);
+      const Projection f = project(in_view, sample.foreground_pixel);
+      const Projection b = project(in_view, sample.background_pixel);
       sample.pair = {f.vertex, b.vertex, 1.0 / (std::abs(k) * sample.d_nr + 0.1)};
       if (f.vertex < 0)
         sample.dropped_because = "the foreground point misses the mesh";
@@ -136,6 +142,35 @@ std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples) {
   for (const StrokeSample& s : samples)
     if (s.used) pairs.push_back(s.pair);
   return pairs;
+}
+
+std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const HarmonicSolver& solver) {
+  int reference = -1;
+  bool others = false;
+  for (const StrokeSample& s : samples) {
+    if (!s.used) continue;
+    if (reference < 0) reference = s.stroke;
+    others = others || s.stroke != reference;
+  }
+  if (!others) return {};
+  std::vector<VertexPair> reference_pairs;
+  for (const StrokeSample& s : samples)
+    if (s.used && s.stroke == reference) reference_pairs.push_back(s.pair);
+  const Eigen::VectorXd field = solver.averaged_field(reference_pairs);
+  std::map<int, double> lean;  // stroke -> sum of mu (F(T_f) - F(T_b)) over its used pairs
+  for (const StrokeSample& s : samples)
+    if (s.used && s.stroke != reference)
+      lean[s.stroke] += s.pair.mu * (field[s.pair.foreground] - field[s.pair.background]);
+  std::vector<int> turned;
+  for (const auto& [stroke, sum] : lean)
+    if (sum < 0) turned.push_back(stroke);
+  for (StrokeSample& s : samples)
+    if (std::binary_search(turned.begin(), turned.end(), s.stroke)) {
+      s.normal = -s.normal;
+      std::swap(s.foreground_pixel, s.background_pixel);
+      std::swap(s.pair.foreground, s.pair.background);
+    }
+  return turned;
 }
 
 void restrict_pairs(std::vector<StrokeSample>& samples, const std::vector<char>& vertex_allowed,
