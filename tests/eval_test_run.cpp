@@ -152,6 +152,38 @@ TEST(SimulatedUser, AThinLimbOnACoarseMeshIsSeenCloseAndFromOneSide) {
   EXPECT_GT(extent.sizes().maxCoeff(), 60);
 }
 
+// A second stroke after a failure: the user turns the model to the part of the ring the
+// first view did not show, and draws that.
+TEST(SimulatedUser, ASecondStrokeIsDrawnWhereTheFirstViewSawNothing) {
+  const int around = 48;
+  const Mesh mesh = cylinder(0.5, 4.0, around, 33, true);
+  const MeshGeometry geometry = compute_geometry(mesh);
+  const RayCaster raycaster(mesh);
+  std::vector<int> ring;  // the middle ring, z = 0
+  for (int i = 0; i < around; ++i) ring.push_back(16 * around + i);
+  const auto first = simulate_stroke(mesh, raycaster, ring);
+  ASSERT_TRUE(first);
+  StrokeSimulation turned;
+  turned.turn_from = &first->camera;
+  const auto second = simulate_stroke(mesh, raycaster, ring, turned);
+  ASSERT_TRUE(second);
+  EXPECT_GT(second->visible_fraction, 0.3);
+  // The second stroke's surface points are ring points the first camera does not see.
+  auto eye = [](const Camera& c) -> Eigen::Vector3d { return c.view().inverse().block<3, 1>(0, 3); };
+  int hidden = 0, hits = 0;
+  for (const Eigen::Vector2d& p : second->stroke) {
+    const auto hit = raycaster.first_hit(second->camera.ray(p.x(), p.y()));
+    if (!hit) continue;
+    ++hits;
+    const auto back = raycaster.first_hit(
+        first->camera.ray(first->camera.project(hit->point)->x(), first->camera.project(hit->point)->y()));
+    hidden += !back || (back->point - hit->point).norm() > 0.1;
+  }
+  ASSERT_GT(hits, 5);
+  EXPECT_GT(hidden, 0.8 * hits);
+  EXPECT_LT(eye(first->camera).head<2>().dot(eye(second->camera).head<2>()), 0);  // from the other side
+}
+
 // A sphere's equator behind a wall around it is hidden from every side view, and seen
 // from 50 degrees above only when steep views are allowed.
 TEST(SimulatedUser, SteepViewsSeeALoopBehindAWall) {
@@ -293,6 +325,46 @@ TEST(EvalPsb, ModelsSpreadOverCategoriesAndFilter) {
   for (const PsbModel& m : fourlegs) EXPECT_EQ(m.category, "Fourleg");
   EXPECT_EQ(psb_category(1), "Human");
   EXPECT_EQ(psb_category(265), "");  // Spring is not part of the benchmark
+}
+
+// After each failure a second stroke, from a view of the boundary the first did not show,
+// is cut with the first (each stroke in its own view); a success stays as it was.
+TEST(EvalPsb, ASecondStrokeIsTriedAfterEachFailure) {
+  ICUTTER_REQUIRE_DATA(psb, "psb/off");
+  EvalOptions options;
+  options.psb = psb.parent_path();
+  options.seg_dir = options.psb / "seg";
+  options.limit = 30;
+  options.variants = 1;
+  options.category = "Fish";
+  options.full_segmentation = false;
+  options.second_stroke = true;
+  options.methods = {eval_method("icutter")};
+  const EvalResults results = run_eval(options);
+  ASSERT_EQ(results.cases.size(), 30u);
+  int failures = 0, tried = 0;
+  for (const StrokeCase& c : results.cases) {
+    const MethodOutcome& o = c.outcomes[0];
+    const bool ok = o.error.empty() && o.iou >= 0.9;
+    if (ok) {
+      EXPECT_EQ(o.iou_two_strokes, o.iou);
+      continue;
+    }
+    ++failures;
+    EXPECT_GE(o.iou_two_strokes, 0);
+    EXPECT_LE(o.iou_two_strokes, 1);
+    if (!c.second_view) continue;
+    ++tried;
+    ASSERT_EQ(c.second_view->strokes.size(), 2u);
+    ASSERT_EQ(c.second_view->stroke_cameras.size(), 2u);
+    EXPECT_EQ(c.second_view->strokes[0], c.spec.strokes[0]);
+    EXPECT_FALSE(c.second_view->stroke_cameras[1].view().isApprox(c.spec.camera.view()));
+  }
+  const MethodSummary s = summarize(results)[0];
+  ASSERT_GT(failures, 0);  // Fish: about 30% of first strokes fail
+  EXPECT_GT(tried, 0);
+  EXPECT_GT(s.successes_two_strokes, s.successes) << summary_markdown(results);
+  EXPECT_NE(summary_markdown(results).find("within two strokes"), std::string::npos);
 }
 
 TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {

@@ -57,6 +57,9 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_flag("--no-full", c.no_full, "Skip the full-segmentation mode");
   e->add_flag("--diagnose", c.diagnose,
               "For each failure of the default method, try every candidate isoline: did the choice or the field fail?");
+  e->add_flag("--second-stroke", c.second_stroke,
+              "After each failure, a second stroke from a view of the boundary the first did not show (both in one "
+              "cut): report success within two strokes");
   e->add_option("--report", c.report, "Write a Markdown report with plots and example images into this folder");
   e->add_option("--show", c.show,
                 "With --report: also render these cases, each model_human_segment_variant (the example image "
@@ -103,6 +106,7 @@ int run_eval_command(const EvalCommand& c) {
   options.view_fill = c.view_fill;
   options.full_segmentation = !c.no_full;
   options.diagnose = c.diagnose;
+  options.second_stroke = c.second_stroke;
   options.show = c.show;
   options.threads = c.threads;
   if (!c.quiet) options.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };

@@ -19,6 +19,7 @@ struct EvalCommand {
   double view_fill = 0.45;
   bool no_full = false;
   bool diagnose = false;
+  bool second_stroke = false;
   std::string report;
   std::vector<std::string> show;  // cases the report also renders (EvalOptions::show)
   int threads = 0;

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,10 @@ struct EvalOptions {
   double view_fill = 0.45;          // the simulated camera's zoom: the boundary loop's extent
                                     // as a fraction of the image height (StrokeSimulation::fill)
   bool diagnose = false;            // for each failure of the default method, the best isoline in hindsight
+  // After a failure (IoU < 0.9), the user turns the model and draws a second stroke along
+  // the part of the boundary the first view did not show (StrokeSimulation::turn_from,
+  // roughened alike); the cut takes both strokes, each in its own view. Every method.
+  bool second_stroke = false;
   // Cases the report renders besides the ones it picks, each "model_human_segment_variant"
   // (the names of the report's example images, e.g. 367_7_5_0); one that names no case is
   // listed as such.
@@ -77,6 +82,9 @@ struct MethodOutcome {
   double seen_iou = -1;
   std::string error;  // a cut that could not be made (status name: message)
   double ms = 0;      // session.cut
+  // With second_stroke: the IoU after the second stroke (the first's when that succeeded,
+  // or when no other view shows more of the boundary); -1 when not run.
+  double iou_two_strokes = -1;
 };
 
 struct StrokeCase {
@@ -88,6 +96,7 @@ struct StrokeCase {
   double area_fraction = 0;
   double visible = 0;                   // of the boundary loop, in the simulated view
   CutSpec spec;                         // camera and stroke: what `icutter cut --strokes` would read
+  std::optional<CutSpec> second_view;   // with second_stroke: the same cut with the second stroke added
   std::vector<MethodOutcome> outcomes;  // one per method
 };
 
@@ -148,6 +157,9 @@ struct MethodSummary {
   // With diagnose: failures right (IoU >= 0.9) on the triangles the user sees: the cut went
   // wrong on the side no stroke covers.
   int hidden_failures = 0;
+  // With second_stroke: strokes that reach IoU 0.9 with one stroke or two, -1 when not run;
+  // failures with no second view.
+  int successes_two_strokes = -1, without_second_view = 0;
 };
 
 std::vector<MethodSummary> summarize(const EvalResults& results);

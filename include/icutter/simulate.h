@@ -40,6 +40,10 @@ struct StrokeSimulation {
   double max_edge_px = 12;  // zoom no closer than the loops' mean edge at this many pixels
   // When no view within 25 degrees of the loop's plane shows it, try 50 and 75 degrees.
   bool steep_views = false;
+  // A second stroke: the user turns the model to draw the part of the loop that this view
+  // (the first stroke's) did not show. Only the points it did not show count, for the
+  // choice of view and for the arc drawn. Null: a first stroke.
+  const Camera* turn_from = nullptr;
   // Roughening, all 0 for a clean stroke along the visible boundary.
   unsigned seed = 0;
   double offset_px = 0;   // a constant shift off the boundary, across the stroke

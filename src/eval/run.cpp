@@ -368,6 +368,14 @@ UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vec
       for (int t = 0; t < mesh.face_count(); ++t) truth[t] = labels[t] == part.label;
       const std::vector<int> truth_cut =
           cut_vertices(mesh, geometry.topology, std::vector<int>(truth.begin(), truth.end()));
+      std::optional<SimulatedStroke> turned;  // the second stroke's view, after a failure
+      if (options.second_stroke) {
+        StrokeSimulation second = view;
+        second.turn_from = &clean->camera;
+        t = std::chrono::steady_clock::now();
+        turned = simulate_stroke(mesh, main.raycaster(), part.loops[0], second);
+        out.info.simulate_ms += ms_since(t);
+      }
       for (int v = 0; v < options.variants; ++v) {
         StrokeCase c;
         c.model = unit.model.id;
@@ -383,6 +391,28 @@ UnitResult run_unit(const Unit& unit, const EvalOptions& options, const std::vec
         for (const EvalMethod& method : methods)
           c.outcomes.push_back(run_method(sessions.get(method), method, c.spec, truth, truth_cut, graph, radius,
                                           options.diagnose && &method == &methods[0]));
+        if (options.second_stroke) {
+          if (turned) {
+            c.second_view = c.spec;
+            // A person draws either way round: half the second strokes run backwards, which
+            // the cut turns (orient_strokes_alike).
+            Stroke second = variant_stroke(turned->stroke, options, c.model, k, part.label, options.variants + v);
+            if (std::seed_seq seq{options.seed, unsigned(c.model), unsigned(k), unsigned(part.label), unsigned(v)};
+                std::mt19937(seq)() % 2)
+              std::reverse(second.begin(), second.end());
+            c.second_view->strokes.push_back(std::move(second));
+            c.second_view->stroke_cameras = {c.spec.camera, turned->camera};
+          }
+          for (std::size_t m = 0; m < methods.size(); ++m) {
+            MethodOutcome& o = c.outcomes[m];
+            o.iou_two_strokes = o.error.empty() ? o.iou : 0;
+            if (o.iou_two_strokes < 0.9 && c.second_view) {
+              const MethodOutcome two = run_method(sessions.get(methods[m]), methods[m], *c.second_view, truth,
+                                                   truth_cut, graph, radius, false);
+              o.iou_two_strokes = two.error.empty() ? two.iou : 0;
+            }
+          }
+        }
         out.info.cut_ms += ms_since(t);
         out.cases.push_back(std::move(c));
       }

@@ -63,6 +63,10 @@ std::vector<MethodSummary> summarize(const EvalResults& results) {
       by_part[{c.model, c.human, c.label}].push_back(o.iou);
       if (!ok && o.best_isoline > 0) (o.best_iou >= 0.9 ? s.choice_failures : s.field_failures) += 1;
       s.hidden_failures += !ok && o.seen_iou >= 0.9;
+      if (o.iou_two_strokes >= 0) {
+        s.successes_two_strokes = std::max(s.successes_two_strokes, 0) + (o.iou_two_strokes >= 0.9);
+        s.without_second_view += !ok && !c.second_view;
+      }
     }
     s.success = s.cases ? double(s.successes) / s.cases : 0;
     s.median_iou = median(ious);
@@ -134,6 +138,14 @@ std::string summary_markdown(const EvalResults& results) {
         << fixed(s.median_iou, 5) << " | " << fixed(s.mean_rand_error, 4) << " | " << fixed(s.mean_cut_discrepancy, 3)
         << " | " << s.errors << " | " << fixed(s.mean_iou_range, 3) << " | " << fixed(100 * s.parts_consistent, 1)
         << "% of " << s.parts << " |\n";
+  for (const MethodSummary& s : methods) {
+    if (s.successes_two_strokes < 0) continue;
+    out << "\nWith a second stroke after a failure (" << s.method
+        << ", the model turned to the part of the boundary the first view hid, both strokes in one cut): "
+        << fixed(100.0 * s.successes_two_strokes / std::max(1, s.cases), 1) << "% (" << s.successes_two_strokes << "/"
+        << s.cases << ") reach IoU 0.9 within two strokes; " << s.without_second_view
+        << " failures had no other view of the boundary.\n";
+  }
   for (const MethodSummary& s : methods)
     if (s.choice_failures + s.field_failures > 0)
       out << "\nFailures of " << s.method << " diagnosed (every candidate isoline tried): " << s.choice_failures

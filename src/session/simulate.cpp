@@ -92,22 +92,37 @@ std::pair<int, int> longest_run(const std::vector<char>& visible) {
 // The longest arc of the loop (its points, and the same smoothed as a hand draws) that the
 // camera sees, in pixels, and how many loop points it holds; nullopt when it has fewer than
 // 4 points or 30 px.
-std::optional<std::pair<Stroke, int>> visible_arc(const Camera& camera, const RayCaster& raycaster,
-                                                  const std::vector<Eigen::Vector3d>& points,
-                                                  const std::vector<Eigen::Vector3d>& smooth, double tolerance,
-                                                  const StrokeSimulation& options) {
+// Which loop points the camera sees (in the image, and the first hit of the ray to the point
+// itself within `tolerance` of it), and the pixels of their smoothed points.
+std::vector<char> seen_points(const Camera& camera, const RayCaster& raycaster,
+                              const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& smooth,
+                              double tolerance, const StrokeSimulation& options, std::vector<Eigen::Vector2d>* pixels) {
   const int n = static_cast<int>(points.size());
   std::vector<char> visible(n, 0);
-  std::vector<Eigen::Vector2d> pixels(n);
+  if (pixels) pixels->assign(n, Eigen::Vector2d::Zero());
   for (int k = 0; k < n; ++k) {
     // The hand draws the smoothed point; the boundary point itself is what must be seen
     // (the ray through the smoothed one grazes the surface near a silhouette).
     auto px = camera.project(smooth[k]), at = camera.project(points[k]);
     if (!px || px->x() < 0 || px->y() < 0 || px->x() > options.width || px->y() > options.height || !at) continue;
-    pixels[k] = *px;
+    if (pixels) (*pixels)[k] = *px;
     auto hit = raycaster.first_hit(camera.ray(at->x(), at->y()));
     visible[k] = hit && (hit->point - points[k]).norm() < tolerance;
   }
+  return visible;
+}
+
+// `seen_before` (optional): the points a first view showed, which count as not visible.
+std::optional<std::pair<Stroke, int>> visible_arc(const Camera& camera, const RayCaster& raycaster,
+                                                  const std::vector<Eigen::Vector3d>& points,
+                                                  const std::vector<Eigen::Vector3d>& smooth, double tolerance,
+                                                  const StrokeSimulation& options,
+                                                  const std::vector<char>* seen_before) {
+  const int n = static_cast<int>(points.size());
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<char> visible = seen_points(camera, raycaster, points, smooth, tolerance, options, &pixels);
+  if (seen_before)
+    for (int k = 0; k < n; ++k) visible[k] = visible[k] && !(*seen_before)[k];
   const auto [start, length] = longest_run(visible);
   if (length < 4) return std::nullopt;
   Stroke stroke;
@@ -164,6 +179,10 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const RayCast
   loop_edge /= total;
   const double tolerance = 2.5 * loop_edge;
 
+  std::vector<std::vector<char>> seen_first(loops.size());  // by options.turn_from
+  if (options.turn_from)
+    for (std::size_t l = 0; l < loops.size(); ++l)
+      seen_first[l] = seen_points(*options.turn_from, raycaster, points[l], smooth[l], tolerance, options, nullptr);
   std::optional<SimulatedStrokes> best;
   int best_visible = 0;
   // From the side first (near the loops' plane, as a person looks at a neck); only when no
@@ -196,7 +215,8 @@ std::optional<SimulatedStrokes> simulate_strokes(const Mesh& mesh, const RayCast
           SimulatedStrokes view{camera, {}, 1};
           int visible_points = 0;
           for (std::size_t l = 0; l < loops.size(); ++l) {
-            auto arc = visible_arc(camera, raycaster, points[l], smooth[l], tolerance, options);
+            auto arc = visible_arc(camera, raycaster, points[l], smooth[l], tolerance, options,
+                                   options.turn_from ? &seen_first[l] : nullptr);
             if (!arc) break;
             view.strokes.push_back(std::move(arc->first));
             view.visible_fraction = std::min(view.visible_fraction, double(arc->second) / points[l].size());
