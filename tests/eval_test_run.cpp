@@ -327,16 +327,22 @@ TEST(EvalPsb, ModelsSpreadOverCategoriesAndFilter) {
   EXPECT_EQ(psb_category(265), "");  // Spring is not part of the benchmark
 }
 
+// The first `limit` strokes of a category of the PSB folder that holds `off` (`off`'s path).
+EvalOptions psb_options(const std::filesystem::path& off, const char* category, int limit, int variants) {
+  EvalOptions options;
+  options.psb = off.parent_path();
+  options.seg_dir = options.psb / "seg";
+  options.limit = limit;
+  options.variants = variants;
+  options.category = category;
+  return options;
+}
+
 // After each failure a second stroke, from a view of the boundary the first did not show,
 // is cut with the first (each stroke in its own view); a success stays as it was.
 TEST(EvalPsb, ASecondStrokeIsTriedAfterEachFailure) {
   ICUTTER_REQUIRE_DATA(psb, "psb/off");
-  EvalOptions options;
-  options.psb = psb.parent_path();
-  options.seg_dir = options.psb / "seg";
-  options.limit = 30;
-  options.variants = 1;
-  options.category = "Fish";
+  EvalOptions options = psb_options(psb, "Fish", 30, 1);
   options.full_segmentation = false;
   options.second_stroke = true;
   options.methods = {eval_method("icutter")};
@@ -369,12 +375,7 @@ TEST(EvalPsb, ASecondStrokeIsTriedAfterEachFailure) {
 
 TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
   ICUTTER_REQUIRE_DATA(psb, "psb/off");
-  EvalOptions options;
-  options.psb = psb.parent_path();
-  options.seg_dir = options.psb / "seg";
-  options.limit = 12;
-  options.variants = 2;
-  options.category = "Octopus";
+  EvalOptions options = psb_options(psb, "Octopus", 12, 2);
   options.methods = {eval_method("icutter"), eval_method("uniform")};
   const EvalResults a = run_eval(options), b = run_eval(options);
   ASSERT_EQ(a.cases.size(), 12u);
