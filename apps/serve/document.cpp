@@ -284,6 +284,7 @@ json Document::state_json() {
                {"segment", cut["segment"]},
                {"chosen", cut["chosen"]},
                {"flip", cut["flip"]},
+               {"turned_strokes", cut["turned_strokes"]},
                {"isolines", cut["isolines"]},
                {"triangles", cut["part"]["triangles"]},
                {"area", cut["part"]["area"]},

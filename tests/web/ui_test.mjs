@@ -117,7 +117,7 @@ async function strokeCase(page, c, label) {
     `${shown.toFixed(0)} ms from the request to the cut shown, ${ms} ms with the mouse moves)`);
   check(await page.locator('#pending').isVisible() && /cut in/.test(await page.locator('#pending-info').innerText()),
     `${label}: the cut's time is shown`);
-  return { score, moves };
+  return { score, moves, camera };
 }
 
 async function download(page, click) {
@@ -168,18 +168,27 @@ async function pendingKeys(page, name, first, a) {
   check(s.pending.isoline === chosen && s.pending.triangles === pendingTriangles,
     `${name}: the slider goes back to isoline ${chosen}`);
 
-  // A second Shift-stroke refines the same cut, after orbiting away: the view goes back to
-  // the first stroke's view, and both strokes go into one request.
+  // A second Shift-stroke refines the same cut after turning the model: drawn in the new
+  // view (the junction's points projected with the page's new camera), the other way round,
+  // and both strokes go into one request, each with the view it was drawn in.
   const box = await page.locator('#view').boundingBox();
   await page.mouse.move(box.x + 100, box.y + 100);
   await page.mouse.down();
-  await page.mouse.move(box.x + 300, box.y + 140, { steps: 5 });
+  await page.mouse.move(box.x + 160, box.y + 110, { steps: 5 });
   await page.mouse.up();
-  await drawStroke(page, first.moves.map(([x, y]) => [x + 3, y + 2]));
+  const turned = await page.evaluate(() => window.icutter.getCamera());
+  check(!turned.view.every((v, i) => Math.abs(v - first.camera.view[i]) < 1e-6), `${name}: the drag turned the model`);
+  const again = a.points.filter((p) => p).map((p) => project(turned, p)).filter((p) => p &&
+    p[0] >= 0 && p[1] >= 0 && p[0] < turned.width && p[1] < turned.height);
+  const k = Math.ceil(again.length / 24);
+  await drawStroke(page, again.filter((_, i) => i % k === 0 || i === again.length - 1).reverse());
   s = await state(page);
   const refined = iou(await page.evaluate(() => window.icutter.pendingTriangles()), a.truth);
-  check(s.pending && s.pending.strokes === 2 && refined >= MIN_IOU,
-    `${name}: a second stroke refines the cut (2 strokes, IoU ${refined.toFixed(3)})`);
+  check(s.pending && s.pending.strokes === 2 && s.pending.views === 2 && refined >= MIN_IOU,
+    `${name}: a second stroke from another view refines the cut (2 strokes in ${s.pending && s.pending.views} ` +
+    `views, IoU ${refined.toFixed(3)})`);
+  check(s.pending && s.pending.turned.length === 1 && s.pending.turned[0] === 1,
+    `${name}: the second stroke, drawn the other way round, was turned (${JSON.stringify(s.pending && s.pending.turned)})`);
   await page.screenshot({ path: path.join(outDir, `${name}-1-refined.png`) });
 }
 

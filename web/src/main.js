@@ -11,7 +11,7 @@ const viewer = new Viewer(view);
 let state = null;         // GET /api/state
 let labels = null;        // Int32Array per triangle
 let pendingMask = null;   // Uint8Array per triangle, or null
-let pendingView = null;   // {position, target} of the view the pending strokes were drawn in
+let pendingView = null;   // {position, target} of the view the pending cut's first stroke was drawn in
 let meshKey = null;       // which mesh the view holds
 let segmentation = null;  // which labels the view holds
 let lastError = null;
@@ -64,13 +64,26 @@ async function apply(newState) {
   viewer.setCut(state.pending ? state.pending.cut : null);
   if (state.pending) {
     if (!pendingView) { viewer.setCamera(state.pending.spec.camera); rememberView(); }
-    strokes.setStrokes(state.pending.spec.strokes);
-    if (!cameraEquals(viewer.getCamera(), state.pending.spec.camera)) strokes.hide(); else strokes.show();
+    showStrokesInView();
   } else {
     pendingView = null;
     strokes.setStrokes([]);
   }
   panel.update(state);
+}
+
+// The camera each stroke of a cut spec was drawn in (FORMATS.md plus our stroke_cameras).
+function strokeCamera(spec, i) {
+  return (spec.stroke_cameras && spec.stroke_cameras[i]) || spec.camera;
+}
+
+// Only the pending strokes drawn in the current view can be shown where they were drawn.
+function showStrokesInView() {
+  const spec = state && state.pending && state.pending.spec;
+  if (!spec) return;
+  const here = viewer.getCamera();
+  strokes.setStrokes(spec.strokes.filter((_, i) => cameraEquals(strokeCamera(spec, i), here)));
+  strokes.show();
 }
 
 function rememberView() {
@@ -98,23 +111,29 @@ async function cut(change) {
   return answer;
 }
 
+// A refining stroke may be drawn in any view (turn the model to fix the cut behind the
+// part): each stroke keeps the camera it was drawn in (stroke_cameras), and the core turns
+// a stroke drawn the other way round.
 const strokes = new StrokeInput(view, $('strokes'), viewer.controls, (stroke) => run(async () => {
+  const here = viewer.getCamera();
   try {
-    await cut((spec) => { spec.strokes.push(stroke); spec.isoline = undefined; delete spec.isoline; });
+    await cut((spec) => {
+      if (spec.strokes.length && (spec.stroke_cameras || !cameraEquals(here, spec.camera))) {
+        spec.stroke_cameras = spec.strokes.map((_, i) => strokeCamera(spec, i));
+        spec.stroke_cameras.push(here);
+      }
+      spec.strokes.push(stroke);
+      spec.isoline = undefined;
+      delete spec.isoline;
+    });
   } finally {
-    if (state.pending) strokes.setStrokes(state.pending.spec.strokes); else strokes.setStrokes([]);
+    if (state.pending) showStrokesInView(); else strokes.setStrokes([]);
   }
 }), () => {
-  // A refining stroke is drawn in the view of the pending cut's first stroke.
-  if (state && state.pending && pendingView) {
-    viewer.camera.position.copy(pendingView.position);
-    viewer.controls.target.copy(pendingView.target);
-    viewer.controls.update();
-    strokes.show();
-  } else if (!state || !state.pending) rememberView();
+  if (!state || !state.pending) rememberView();
 });
 viewer.controls.addEventListener('change', () => {
-  if (state && state.pending && !cameraEquals(viewer.getCamera(), state.pending.spec.camera)) strokes.hide();
+  if (state && state.pending) showStrokesInView();
 });
 
 const actions = {
@@ -217,13 +236,17 @@ window.addEventListener('drop', (e) => {
 window.icutter = {
   getCamera: () => viewer.getCamera(),
   resetView: () => { viewer.fit(); strokes.hide(); },
-  setCamera: (camera) => { viewer.setCamera(camera); strokes.hide(); },
+  setCamera: (camera) => { viewer.setCamera(camera); if (state && state.pending) showStrokesInView(); else strokes.hide(); },
   getState: () => state && {
     revision: state.revision,
     mesh: state.mesh,
     parts: state.parts.map((p) => ({ ...p })),
     pending: state.pending && {
       strokes: state.pending.spec.strokes.length,
+      // Views the strokes were drawn in, and the strokes the core turned round.
+      views: new Set(state.pending.spec.strokes.map((_, i) =>
+        JSON.stringify(strokeCamera(state.pending.spec, i).view.map((v) => v.toFixed(9))))).size,
+      turned: state.pending.turned_strokes.slice(),
       flip: state.pending.flip,
       isoline: state.pending.chosen,
       triangles: state.pending.triangles,
