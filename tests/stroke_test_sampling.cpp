@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include "icutter/field.h"
 #include "icutter/geometry.h"
+#include "icutter/laplacian.h"
 #include "icutter/raycast.h"
 #include "icutter/shapes.h"
 #include "icutter/stroke.h"
@@ -151,6 +153,50 @@ TEST(Sampling, PairsOffTheMeshAreDroppedWithAReason) {
   auto one = sample_strokes({{{200, 200}}}, v.context());
   ASSERT_EQ(one.size(), 1u);
   EXPECT_FALSE(one[0].used);
+}
+
+// Strokes of one cut drawn either way round, on a tube with rings of 16 vertices: pairs
+// across ring 10 (T_f on ring 11, T_b on ring 9) are the reference; a stroke whose pairs
+// all cross it the other way is turned; one whose pairs cross it half each way is left as
+// drawn (it leans neither way), and so is a stroke on another component.
+TEST(OrientStrokes, AStrokeThatClearlyLeansTheOtherWayIsTurned) {
+  const int around = 16, rings = 21;
+  const Mesh tube = merge_meshes(cylinder(1, 4, around, rings, true), icosphere(0.5, 1));
+  const MeshGeometry geometry = compute_geometry(tube);
+  const HarmonicSolver solver(
+      laplacian(tube.vertex_count(), geometry.topology.edges, edge_weights(tube, geometry, WeightScheme::Uniform)));
+  auto at = [&](int ring, int i) { return ring * around + i % around; };
+  std::vector<StrokeSample> samples;
+  auto add = [&](int stroke, int foreground, int background) {
+    StrokeSample s;
+    s.stroke = stroke;
+    s.used = true;
+    s.normal = {0, 1};
+    s.foreground_pixel = {0, 1};
+    s.background_pixel = {0, -1};
+    s.pair = {foreground, background, 1.0};
+    samples.push_back(s);
+  };
+  for (int i = 0; i < 6; ++i) add(0, at(11, i), at(9, i));                                   // the reference
+  for (int i = 6; i < 12; ++i) add(1, at(9, i), at(11, i));                                  // the other way
+  for (int i = 0; i < 8; ++i) add(2, at(i % 2 ? 9 : 11, i + 3), at(i % 2 ? 11 : 9, i + 3));  // half each way
+  const int ball = cylinder(1, 4, around, rings, true).vertex_count();
+  add(3, ball + 1, ball + 2);  // on the ball: the reference's field is 0 there
+  StrokeSample unused;
+  unused.stroke = 4;
+  samples.push_back(unused);
+  const std::vector<StrokeSample> drawn = samples;
+  EXPECT_EQ(orient_strokes_alike(samples, solver), std::vector<int>{1});
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const bool turned = samples[k].stroke == 1;
+    EXPECT_EQ(samples[k].pair.foreground, turned ? drawn[k].pair.background : drawn[k].pair.foreground);
+    EXPECT_EQ(samples[k].pair.background, turned ? drawn[k].pair.foreground : drawn[k].pair.background);
+    EXPECT_EQ(samples[k].normal, turned ? Eigen::Vector2d(-drawn[k].normal) : drawn[k].normal);
+    EXPECT_EQ(samples[k].foreground_pixel, turned ? drawn[k].background_pixel : drawn[k].foreground_pixel);
+  }
+  // One stroke: nothing to orient, no solve.
+  std::vector<StrokeSample> one(samples.begin(), samples.begin() + 6);
+  EXPECT_TRUE(orient_strokes_alike(one, solver).empty());
 }
 
 }  // namespace

@@ -95,10 +95,11 @@ std::vector<std::vector<Eigen::Vector3d>> stroke_surface_lines(const Mesh& mesh,
 // in, so a refining stroke drawn the other way round (or from another view) would put its
 // T_f where the first stroke has its T_b, and its pairs would cancel the first stroke's in
 // the averaged field. The reference is the first stroke with used pairs; every other
-// stroke whose used pairs lean the other way in the reference's averaged field (the sum of
-// mu (F(T_f) - F(T_b)) is negative) is turned: T_f and T_b, their pixels and the normals of
-// all its samples swap sides. A stroke on which the field is flat (another component) is
-// left as drawn. One field solve when two or more strokes have pairs, none otherwise.
+// stroke whose used pairs lean the other way in the reference's averaged field (F(T_f) <
+// F(T_b) for at least 3/4 of them, weighted by mu) is turned: T_f and T_b, their pixels
+// and the normals of all its samples swap sides. A stroke that leans neither way clearly
+// (far from the reference, where its field is nearly flat; another component) is left as
+// drawn. One field solve when two or more strokes have pairs, none otherwise.
 // Returns the strokes turned, in increasing order.
 std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const HarmonicSolver& solver);
 

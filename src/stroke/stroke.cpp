@@ -144,6 +144,13 @@ std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples) {
   return pairs;
 }
 
+// Far from the reference stroke its field is nearly flat, and the pairs of a stroke along
+// another boundary loop (a handle's other end) lean either way by their placement: a
+// stroke is turned only when most of it (by mu) clearly leans the other way. Measured on
+// the full segmentations' strokes along several loops, which are drawn alike: turning on
+// the sign of the sum turned some of them (PSB 301: 7 of 14 and 6 of 14 pairs against).
+constexpr double kTurnShare = 0.75;
+
 std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const HarmonicSolver& solver) {
   int reference = -1;
   bool others = false;
@@ -157,13 +164,17 @@ std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const 
   for (const StrokeSample& s : samples)
     if (s.used && s.stroke == reference) reference_pairs.push_back(s.pair);
   const Eigen::VectorXd field = solver.averaged_field(reference_pairs);
-  std::map<int, double> lean;  // stroke -> sum of mu (F(T_f) - F(T_b)) over its used pairs
+  // stroke -> (the mu of its used pairs whose T_f is lower than their T_b, the mu of all)
+  std::map<int, std::pair<double, double>> against;
   for (const StrokeSample& s : samples)
-    if (s.used && s.stroke != reference)
-      lean[s.stroke] += s.pair.mu * (field[s.pair.foreground] - field[s.pair.background]);
+    if (s.used && s.stroke != reference) {
+      auto& [lower, all] = against[s.stroke];
+      lower += field[s.pair.foreground] < field[s.pair.background] ? s.pair.mu : 0.0;
+      all += s.pair.mu;
+    }
   std::vector<int> turned;
-  for (const auto& [stroke, sum] : lean)
-    if (sum < 0) turned.push_back(stroke);
+  for (const auto& [stroke, weights] : against)
+    if (weights.first >= kTurnShare * weights.second) turned.push_back(stroke);
   for (StrokeSample& s : samples)
     if (std::binary_search(turned.begin(), turned.end(), s.stroke)) {
       s.normal = -s.normal;
