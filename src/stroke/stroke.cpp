@@ -148,7 +148,7 @@ std::vector<VertexPair> used_pairs(const std::vector<StrokeSample>& samples) {
 // another boundary loop (a handle's other end) lean either way by their placement: a
 // stroke is turned only when most of it (by mu) clearly leans the other way. Measured on
 // the full segmentations' strokes along several loops, which are drawn alike: turning on
-// the sign of the sum turned some of them (PSB 301: 7 of 14 and 6 of 14 pairs against).
+// the sign of the sum turned some of them (PSB 302: 7 and 8 of 14 pairs against).
 constexpr double kTurnShare = 0.75;
 
 std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const HarmonicSolver& solver) {
