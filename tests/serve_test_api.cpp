@@ -128,7 +128,8 @@ TEST(ServeApi, CutAcceptDiscardAndTheirErrors) {
   // Bad cuts: a 4xx, a JSON error, and nothing changes.
   const json cut = demo_cut(0);
   json no_camera = cut, off_mesh = cut, bad_camera = cut, bad_isoline = cut, empty = cut, bad_point = cut,
-       per_pair = cut;
+       per_pair = cut, stroke_cameras = cut;
+  stroke_cameras["stroke_cameras"] = {cut["camera"], cut["camera"]};  // one stroke, two cameras
   per_pair["method"] = "icutter-per-pair";
   no_camera.erase("camera");
   off_mesh["strokes"] = {{{1, 1}, {3, 2}, {6, 3}}};
@@ -148,6 +149,7 @@ TEST(ServeApi, CutAcceptDiscardAndTheirErrors) {
       {empty.dump(), {400, "InvalidCutFile"}},
       {bad_point.dump(), {400, "InvalidCutFile"}},
       {per_pair.dump(), {400, "InvalidCutFile"}},
+      {stroke_cameras.dump(), {400, "InvalidCutFile"}},
       {json{{"version", 1}, {"cuts", {cut, cut}}}.dump(), {400, "InvalidCutFile"}},
   };
   for (const auto& [body, expected] : bad) {
