@@ -186,6 +186,32 @@ TEST(HarmonicSolver, CombTreeGivesThePerPairField) {
   EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-9);
 }
 
+// The field at a few vertices from the forward solves alone equals the whole field there:
+// on a grid, on two components (one without pairs: 0 there), at a grounded vertex, at a
+// pair's own vertices and at a vertex asked twice.
+TEST(HarmonicSolver, TheFieldAtAFewVerticesIsTheWholeFieldThere) {
+  const int n = 40;
+  auto edges = random_grid(n, 0, 31);
+  const auto second = random_grid(n, n * n, 32);
+  edges.insert(edges.end(), second.begin(), second.end());
+  auto L = graph_laplacian(2 * n * n, edges);
+  HarmonicSolver solver(L);
+  std::mt19937 rng(4);
+  std::uniform_int_distribution<int> vertex(0, n * n - 1);
+  std::vector<VertexPair> pairs;
+  for (int i = 0; i < 8; ++i) pairs.push_back({vertex(rng), vertex(rng), 0.5 + i});
+  std::vector<int> asked = {0, pairs[0].foreground, pairs[3].background, n * n + 5, n * n, 77, 77};
+  for (int i = 0; i < 20; ++i) asked.push_back(vertex(rng));
+  const Eigen::VectorXd whole = solver.averaged_field(pairs);
+  const std::vector<double> some = solver.averaged_field_at(pairs, asked);
+  ASSERT_EQ(some.size(), asked.size());
+  for (std::size_t q = 0; q < asked.size(); ++q) EXPECT_NEAR(some[q], whole[asked[q]], 1e-10) << asked[q];
+  EXPECT_EQ(some[3], 0.0);  // the component without pairs
+  EXPECT_TRUE(solver.averaged_field_at({}, asked) == std::vector<double>(asked.size(), 0.0));
+  // The whole field afterwards is unchanged by the workspace this used.
+  EXPECT_EQ((solver.averaged_field(pairs) - whole).lpNorm<Eigen::Infinity>(), 0.0);
+}
+
 TEST(HarmonicSolver, NoPairsGiveZeroField) {
   auto L = graph_laplacian(5, chain(0, 5, 1.0));
   HarmonicSolver solver(L);

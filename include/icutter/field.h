@@ -49,6 +49,10 @@ class HarmonicSolver {
 
   // The averaged field F = sum mu_i F_i / sum mu_i, the fast way. #V.
   Eigen::VectorXd averaged_field(const std::vector<VertexPair>& pairs) const;
+  // The same field at a few vertices only (one value per entry of `vertices`), from the
+  // forward solves of the pairs' and these vertices' elimination-tree paths: no solve over
+  // the whole mesh (on a factor that is not postordered, the whole field is made).
+  std::vector<double> averaged_field_at(const std::vector<VertexPair>& pairs, const std::vector<int>& vertices) const;
 
   // x = L_g^-1 b with the grounded rows of b ignored and x = 0 there. #V.
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;

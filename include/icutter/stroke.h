@@ -99,7 +99,8 @@ std::vector<std::vector<Eigen::Vector3d>> stroke_surface_lines(const Mesh& mesh,
 // F(T_b) for at least 3/4 of them, weighted by mu) is turned: T_f and T_b, their pixels
 // and the normals of all its samples swap sides. A stroke that leans neither way clearly
 // (far from the reference, where its field is nearly flat; another component) is left as
-// drawn. One field solve when two or more strokes have pairs, none otherwise.
+// drawn. When two or more strokes have pairs: the reference's field at the other strokes'
+// pair vertices (HarmonicSolver::averaged_field_at, forward solves only); else nothing.
 // Returns the strokes turned, in increasing order.
 std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const HarmonicSolver& solver);
 

@@ -37,6 +37,9 @@ struct HarmonicSolver::Impl {
 
   bool is_ancestor_or_self(int j, int p) const { return first_descendant[j] <= p && p <= j; }
 
+  struct FieldTerms;
+  FieldTerms field_terms(const std::vector<VertexPair>& pairs, const std::vector<int>& extra_sources) const;
+
   // The elimination tree (parent: the first row below the diagonal), the first descendant of
   // every node, and whether the tree is postordered (every subtree the contiguous range
   // first_descendant[j] .. j).
@@ -354,65 +357,125 @@ Eigen::VectorXd HarmonicSolver::solve(const Eigen::VectorXd& rhs) const {
   return x;
 }
 
-Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pairs) const {
-  const Impl& s = *impl_;
+// The right-hand side of the averaged field, r = sum_i c_i (e_f - e_b) with c_i = mu_i /
+// (R_i sum mu), and the constant per component that makes each pair's field 1 at T_f and
+// 0 at T_b: what averaged_field and averaged_field_at share. With the forward solves of
+// the pair vertices (resistances), r is a weight per source; else a dense vector.
+struct HarmonicSolver::Impl::FieldTerms {
+  bool from_sources = false;
+  std::vector<double> weight;  // per source (from_sources)
+  Eigen::VectorXd r;           // #V (else)
+  std::vector<double> constant;
+  std::vector<char> has_pair;
+};
+
+HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::field_terms(const std::vector<VertexPair>& pairs,
+                                                                   const std::vector<int>& extra_sources) const {
+  FieldTerms t;
   double mu_sum = 0;
   for (const VertexPair& p : pairs)
     if (p.foreground != p.background) mu_sum += p.mu;
-  Eigen::VectorXd field = Eigen::VectorXd::Zero(s.n);
-  if (mu_sum <= 0) return field;
-  // r = sum_i c_i (e_f - e_b), c_i = mu_i / (R_i sum mu); constant per component.
-  std::vector<double> constant(s.component_count, 0.0);
-  std::vector<char> has_pair(s.component_count, 0);
+  t.constant.assign(component_count, 0.0);
+  t.has_pair.assign(component_count, 0);
+  if (mu_sum <= 0) return t;
   for (const VertexPair& p : pairs)
-    if (p.foreground != p.background && s.component[p.foreground] != s.component[p.background])
+    if (p.foreground != p.background && component[p.foreground] != component[p.background])
       throw Error(Status::NumericalFailure, "a foreground/background pair spans two components");
-  const bool from_sources = s.factor && s.postordered;
-  std::vector<double> resistance, background_value;
-  if (from_sources) {
-    s.resistances(pairs, resistance, background_value);
+  t.from_sources = factor && postordered;
+  std::vector<double> resistance_of, background_value;
+  if (t.from_sources) {
+    // The extra vertices ride along as pairs of one vertex: their forward solves are made
+    // with the pairs' (averaged_field_at reads them), their R and x_b are not used.
+    std::vector<VertexPair> all = pairs;
+    for (int v : extra_sources) all.push_back({v, v, 1.0});
+    resistances(all, resistance_of, background_value);
   } else {
     for (const VertexPair& p : pairs) {
       double R = 0, xb = 0;
-      if (p.foreground != p.background) s.resistance(p.foreground, p.background, R, xb);
-      resistance.push_back(R);
+      if (p.foreground != p.background) resistance(p.foreground, p.background, R, xb);
+      resistance_of.push_back(R);
       background_value.push_back(xb);
     }
   }
   // From the resistances' forward solves: r's weight per source (the forward half is their
   // weighted sum), then only the backward solve. Else CHOLMOD's full solve of r.
-  std::vector<double> weight(from_sources ? s.sources.size() : 0, 0.0);
-  Eigen::VectorXd r;
-  if (!from_sources) r = Eigen::VectorXd::Zero(s.n);
+  if (t.from_sources)
+    t.weight.assign(sources.size(), 0.0);
+  else
+    t.r = Eigen::VectorXd::Zero(n);
   auto add = [&](int vertex, double c) {
-    if (!from_sources) {
-      r[vertex] += c;
-    } else if (const int pos = s.factor_position(vertex); pos >= 0) {
-      weight[std::lower_bound(s.sources.begin(), s.sources.end(), pos) - s.sources.begin()] += c;
+    if (!t.from_sources) {
+      t.r[vertex] += c;
+    } else if (const int pos = factor_position(vertex); pos >= 0) {
+      t.weight[std::lower_bound(sources.begin(), sources.end(), pos) - sources.begin()] += c;
     }
   };
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const VertexPair& p = pairs[i];
     if (p.foreground == p.background) continue;
-    const int comp = s.component[p.foreground];
-    const double R = resistance[i], xb = background_value[i];
+    const int comp = component[p.foreground];
+    const double R = resistance_of[i], xb = background_value[i];
     if (!(R > 0) || !std::isfinite(R)) throw Error(Status::NumericalFailure, "a pair has no effective resistance");
     const double c = p.mu / (R * mu_sum);
     add(p.foreground, c), add(p.background, -c);
-    constant[comp] -= c * xb;
-    has_pair[comp] = 1;
+    t.constant[comp] -= c * xb;
+    t.has_pair[comp] = 1;
   }
-  if (from_sources) {
-    const std::vector<double>& x = s.backward_from_sources(weight);
+  return t;
+}
+
+Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pairs) const {
+  const Impl& s = *impl_;
+  const Impl::FieldTerms t = s.field_terms(pairs, {});
+  Eigen::VectorXd field = Eigen::VectorXd::Zero(s.n);
+  if (std::find(t.has_pair.begin(), t.has_pair.end(), 1) == t.has_pair.end()) return field;
+  if (t.from_sources) {
+    const std::vector<double>& x = s.backward_from_sources(t.weight);
     for (int v = 0; v < s.n; ++v) field[v] = s.reduced[v] >= 0 ? x[s.position[s.reduced[v]]] : 0.0;
   } else {
-    field = solve(r);
+    field = solve(t.r);
   }
   for (int v = 0; v < s.n; ++v) {
     const int comp = s.component[v];
-    field[v] = has_pair[comp] ? field[v] + constant[comp] : 0.0;
+    field[v] = t.has_pair[comp] ? field[v] + t.constant[comp] : 0.0;
   }
   return field;
+}
+
+std::vector<double> HarmonicSolver::averaged_field_at(const std::vector<VertexPair>& pairs,
+                                                      const std::vector<int>& vertices) const {
+  const Impl& s = *impl_;
+  const Impl::FieldTerms t = s.field_terms(pairs, vertices);
+  std::vector<double> values(vertices.size(), 0.0);
+  if (std::find(t.has_pair.begin(), t.has_pair.end(), 1) == t.has_pair.end()) return values;
+  if (!t.from_sources) {
+    const Eigen::VectorXd field = averaged_field(pairs);
+    for (std::size_t q = 0; q < vertices.size(); ++q) values[q] = field[vertices[q]];
+    return values;
+  }
+  // F(v) = (G^-1 P e_v) . (G^-1 P r) + constant: the forward solves alone, the dot over
+  // the path of v (where G^-1 P e_v is nonzero), r's forward half per slot of the union.
+  const std::size_t m = s.union_nodes.size();
+  std::vector<double> forward_r(m, 0.0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double* yk = s.block.data() + s.offset[k];
+    for (int r = s.range_lo[k]; r < s.range_hi[k]; ++r) forward_r[k] += t.weight[r] * yk[r - s.range_lo[k]];
+  }
+  for (std::size_t q = 0; q < vertices.size(); ++q) {
+    const int v = vertices[q], comp = s.component[v];
+    if (!t.has_pair[comp]) continue;
+    double dot = 0;
+    if (const int pv = s.factor_position(v); pv >= 0) {
+      const int rv = static_cast<int>(std::lower_bound(s.sources.begin(), s.sources.end(), pv) - s.sources.begin());
+      for (int j = pv; j >= 0; j = s.parent[j]) {
+        const int k =
+            static_cast<int>(std::lower_bound(s.union_nodes.begin(), s.union_nodes.end(), j) - s.union_nodes.begin());
+        if (rv >= s.range_lo[k] && rv < s.range_hi[k]) dot += s.block[s.offset[k] + rv - s.range_lo[k]] * forward_r[k];
+      }
+    }
+    values[q] = dot + t.constant[comp];
+  }
+  return values;
 }
 
 }  // namespace icutter

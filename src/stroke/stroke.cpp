@@ -163,14 +163,19 @@ std::vector<int> orient_strokes_alike(std::vector<StrokeSample>& samples, const 
   std::vector<VertexPair> reference_pairs;
   for (const StrokeSample& s : samples)
     if (s.used && s.stroke == reference) reference_pairs.push_back(s.pair);
-  const Eigen::VectorXd field = solver.averaged_field(reference_pairs);
+  std::vector<int> asked;  // the other strokes' pair vertices: the field is needed there only
+  for (const StrokeSample& s : samples)
+    if (s.used && s.stroke != reference) asked.push_back(s.pair.foreground), asked.push_back(s.pair.background);
+  const std::vector<double> values = solver.averaged_field_at(reference_pairs, asked);
   // stroke -> (the mu of its used pairs whose T_f is lower than their T_b, the mu of all)
   std::map<int, std::pair<double, double>> against;
+  std::size_t at = 0;
   for (const StrokeSample& s : samples)
     if (s.used && s.stroke != reference) {
       auto& [lower, all] = against[s.stroke];
-      lower += field[s.pair.foreground] < field[s.pair.background] ? s.pair.mu : 0.0;
+      lower += values[at] < values[at + 1] ? s.pair.mu : 0.0;
       all += s.pair.mu;
+      at += 2;
     }
   std::vector<int> turned;
   for (const auto& [stroke, weights] : against)
