@@ -39,6 +39,8 @@ struct HarmonicSolver::Impl {
 
   struct FieldTerms;
   FieldTerms field_terms(const std::vector<VertexPair>& pairs, const std::vector<int>& extra_sources) const;
+  Eigen::VectorXd field_from(const FieldTerms& terms) const;
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs_full) const;  // HarmonicSolver::solve
 
   // The elimination tree (parent: the first row below the diagonal), the first descendant of
   // every node, and whether the tree is postordered (every subtree the contiguous range
@@ -343,18 +345,21 @@ double HarmonicSolver::effective_resistance(int f, int b) const {
   return R;
 }
 
-Eigen::VectorXd HarmonicSolver::solve(const Eigen::VectorXd& rhs) const {
-  const Impl& s = *impl_;
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(s.n);
-  if (!s.factor) return x;
-  std::vector<double>& b = s.rhs;  // reused between strokes
-  b.resize(s.factor->size());
-  for (int v = 0; v < s.n; ++v)
-    if (s.reduced[v] >= 0) b[s.reduced[v]] = rhs[v];
-  s.factor->solve(b);
-  for (int v = 0; v < s.n; ++v)
-    if (s.reduced[v] >= 0) x[v] = b[s.reduced[v]];
+Eigen::VectorXd HarmonicSolver::Impl::solve(const Eigen::VectorXd& rhs_full) const {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  if (!factor) return x;
+  std::vector<double>& b = rhs;  // reused between strokes
+  b.resize(factor->size());
+  for (int v = 0; v < n; ++v)
+    if (reduced[v] >= 0) b[reduced[v]] = rhs_full[v];
+  factor->solve(b);
+  for (int v = 0; v < n; ++v)
+    if (reduced[v] >= 0) x[v] = b[reduced[v]];
   return x;
+}
+
+Eigen::VectorXd HarmonicSolver::solve(const Eigen::VectorXd& rhs) const {
+  return impl_->solve(rhs);
 }
 
 // The right-hand side of the averaged field, r = sum_i c_i (e_f - e_b) with c_i = mu_i /
@@ -424,22 +429,27 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::field_terms(const std::ve
   return t;
 }
 
-Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pairs) const {
-  const Impl& s = *impl_;
-  const Impl::FieldTerms t = s.field_terms(pairs, {});
-  Eigen::VectorXd field = Eigen::VectorXd::Zero(s.n);
+// The whole field from its terms: the backward solve of the sources' weights, or CHOLMOD's
+// full solve of r; each component with pairs shifted by its constant, the others 0.
+Eigen::VectorXd HarmonicSolver::Impl::field_from(const FieldTerms& t) const {
+  Eigen::VectorXd field = Eigen::VectorXd::Zero(n);
   if (std::find(t.has_pair.begin(), t.has_pair.end(), 1) == t.has_pair.end()) return field;
   if (t.from_sources) {
-    const std::vector<double>& x = s.backward_from_sources(t.weight);
-    for (int v = 0; v < s.n; ++v) field[v] = s.reduced[v] >= 0 ? x[s.position[s.reduced[v]]] : 0.0;
+    const std::vector<double>& x = backward_from_sources(t.weight);
+    for (int v = 0; v < n; ++v) field[v] = reduced[v] >= 0 ? x[position[reduced[v]]] : 0.0;
   } else {
     field = solve(t.r);
   }
-  for (int v = 0; v < s.n; ++v) {
-    const int comp = s.component[v];
+  for (int v = 0; v < n; ++v) {
+    const int comp = component[v];
     field[v] = t.has_pair[comp] ? field[v] + t.constant[comp] : 0.0;
   }
   return field;
+}
+
+Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pairs) const {
+  const Impl& s = *impl_;
+  return s.field_from(s.field_terms(pairs, {}));
 }
 
 std::vector<double> HarmonicSolver::averaged_field_at(const std::vector<VertexPair>& pairs,
@@ -448,8 +458,8 @@ std::vector<double> HarmonicSolver::averaged_field_at(const std::vector<VertexPa
   const Impl::FieldTerms t = s.field_terms(pairs, vertices);
   std::vector<double> values(vertices.size(), 0.0);
   if (std::find(t.has_pair.begin(), t.has_pair.end(), 1) == t.has_pair.end()) return values;
-  if (!t.from_sources) {
-    const Eigen::VectorXd field = averaged_field(pairs);
+  if (!t.from_sources) {  // no forward solves to read: the whole field, from the same terms
+    const Eigen::VectorXd field = s.field_from(t);
     for (std::size_t q = 0; q < vertices.size(); ++q) values[q] = field[vertices[q]];
     return values;
   }
