@@ -29,15 +29,20 @@ Stroke parse_stroke(const json& j, const std::string& where) {
   return stroke;
 }
 
+// A camera at `path` of the cut file: its errors name the path ("cuts[0].camera.eye ...").
+Camera parse_camera(const json& j, const std::string& path) {
+  try {
+    return Camera::from_json(j);
+  } catch (const Error& e) {
+    throw Error(e.status(), (path.empty() ? "" : path + ".") + e.what());
+  }
+}
+
 CutSpec parse_cut(const json& j, const std::string& where) {
   if (!j.is_object()) bad(where, "must be an object with \"camera\" and \"strokes\"");
   CutSpec spec;
   if (!j.contains("camera")) bad(where + ".camera", "is missing");
-  try {
-    spec.camera = Camera::from_json(j["camera"]);
-  } catch (const Error& e) {
-    throw Error(e.status(), (where.empty() ? "" : where + ".") + e.what());
-  }
+  spec.camera = parse_camera(j["camera"], where);
   if (!j.contains("strokes")) bad(where + ".strokes", "is missing");
   const json& strokes = j["strokes"];
   if (!strokes.is_array()) bad(where + ".strokes", "must be an array of strokes");
@@ -47,18 +52,11 @@ CutSpec parse_cut(const json& j, const std::string& where) {
     const json& cameras = j["stroke_cameras"];
     if (!cameras.is_array() || cameras.size() != spec.strokes.size())
       bad(where + ".stroke_cameras", "must be an array of one camera (or null) per stroke");
-    for (std::size_t s = 0; s < cameras.size(); ++s) {
-      if (cameras[s].is_null()) {
-        spec.stroke_cameras.push_back(spec.camera);
-        continue;
-      }
-      try {
-        spec.stroke_cameras.push_back(Camera::from_json(cameras[s]));
-      } catch (const Error& e) {
-        throw Error(e.status(),
-                    where + (where.empty() ? "" : ".") + "stroke_cameras[" + std::to_string(s) + "]." + e.what());
-      }
-    }
+    for (std::size_t s = 0; s < cameras.size(); ++s)
+      spec.stroke_cameras.push_back(cameras[s].is_null()
+                                        ? spec.camera
+                                        : parse_camera(cameras[s], where + (where.empty() ? "" : ".") +
+                                                                       "stroke_cameras[" + std::to_string(s) + "]"));
   }
   if (j.contains("flip")) {
     if (!j["flip"].is_boolean()) bad(where + ".flip", "must be true or false");

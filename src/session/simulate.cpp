@@ -89,9 +89,6 @@ std::pair<int, int> longest_run(const std::vector<char>& visible) {
   return {best_start, best_length};
 }
 
-// The longest arc of the loop (its points, and the same smoothed as a hand draws) that the
-// camera sees, in pixels, and how many loop points it holds; nullopt when it has fewer than
-// 4 points or 30 px.
 // Which loop points the camera sees (in the image, and the first hit of the ray to the point
 // itself within `tolerance` of it), and the pixels of their smoothed points.
 std::vector<char> seen_points(const Camera& camera, const RayCaster& raycaster,
@@ -112,7 +109,10 @@ std::vector<char> seen_points(const Camera& camera, const RayCaster& raycaster,
   return visible;
 }
 
-// `seen_before` (optional): the points a first view showed, which count as not visible.
+// The longest arc of the loop (its points, and the same smoothed as a hand draws) that the
+// camera sees, in pixels, and how many loop points it holds; nullopt when it has fewer than
+// 4 points or 30 px. `seen_before` (optional): the points a first view showed, which count
+// as not visible.
 std::optional<std::pair<Stroke, int>> visible_arc(const Camera& camera, const RayCaster& raycaster,
                                                   const std::vector<Eigen::Vector3d>& points,
                                                   const std::vector<Eigen::Vector3d>& smooth, double tolerance,
