@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "icutter/status.h"
@@ -65,18 +66,24 @@ TEST(HarmonicSolver, ParallelResistorsAndTriangle) {
   EXPECT_EQ(solver.effective_resistance(1, 1), 0.0);
 }
 
+// Up to `count` pairs of random distinct vertices below vertex_count, mu in [0.1, 10).
+std::vector<VertexPair> random_pairs(int vertex_count, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> vertex(0, vertex_count - 1);
+  std::uniform_real_distribution<double> mu(0.1, 10.0);
+  std::vector<VertexPair> pairs;
+  for (int i = 0; i < count; ++i) {
+    const int f = vertex(rng), b = vertex(rng);
+    if (f != b) pairs.push_back({f, b, mu(rng)});
+  }
+  return pairs;
+}
+
 TEST(HarmonicSolver, FastFieldEqualsPerPairDirichletField) {
   const int n = 30;
   auto L = graph_laplacian(n * n, random_grid(n, 0, 7));
   HarmonicSolver solver(L);
-  std::mt19937 rng(3);
-  std::uniform_int_distribution<int> vertex(0, n * n - 1);
-  std::uniform_real_distribution<double> mu(0.1, 10.0);
-  std::vector<VertexPair> pairs;
-  for (int i = 0; i < 25; ++i) {
-    int f = vertex(rng), b = vertex(rng);
-    if (f != b) pairs.push_back({f, b, mu(rng)});
-  }
+  std::vector<VertexPair> pairs = random_pairs(n * n, 25, 3);
   pairs.push_back({0, 17, 1.0});  // the grounded vertex as a foreground
   pairs.push_back({40, 0, 2.0});  // and as a background
   Eigen::VectorXd fast = solver.averaged_field(pairs);
@@ -228,6 +235,61 @@ TEST(DirichletField, NaiveFieldHonoursAllConstraints) {
   EXPECT_DOUBLE_EQ(u[7], 1.0);
   EXPECT_DOUBLE_EQ(u[0], 0.0);
   EXPECT_NEAR(u[4], 4.0 / 7.0, 1e-12);  // linear between 0 (at 0) and 1 (at 7)
+}
+
+// The Dirichlet field from the shared factor equals the one from a fresh factorization:
+// two grid components (the first with its grounded vertex 0 fixed, the second with its
+// grounded vertex free and a vertex listed twice) and a third without fixed vertices.
+TEST(HarmonicSolver, TheDirichletFieldFromTheFactorIsTheFactoredOne) {
+  const int a = 30, b = 12, c = 5;
+  auto edges = random_grid(a, 0, 41);
+  for (const auto& g : {random_grid(b, a * a, 42), random_grid(c, a * a + b * b, 43)})
+    edges.insert(edges.end(), g.begin(), g.end());
+  const int total = a * a + b * b + c * c;
+  auto L = graph_laplacian(total, edges);
+  HarmonicSolver solver(L);
+  ASSERT_EQ(solver.component_count(), 3);
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> in_first(1, a * a - 1), in_second(a * a + 1, a * a + b * b - 1);
+  std::uniform_real_distribution<double> value(0.0, 1.0);
+  std::vector<int> fixed = {0};
+  std::vector<double> values = {0.3};
+  for (int i = 0; i < 40; ++i) fixed.push_back(in_first(rng)), values.push_back(value(rng));
+  for (int i = 0; i < 6; ++i) fixed.push_back(in_second(rng)), values.push_back(value(rng));
+  fixed.push_back(fixed.back()), values.push_back(0.9);  // listed twice: the last value counts
+  std::vector<int> unique_fixed;
+  std::vector<double> unique_values;
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    const auto it = std::find(unique_fixed.begin(), unique_fixed.end(), fixed[i]);
+    if (it == unique_fixed.end())
+      unique_fixed.push_back(fixed[i]), unique_values.push_back(values[i]);
+    else
+      unique_values[it - unique_fixed.begin()] = values[i];
+  }
+  const Eigen::VectorXd fast = solver.dirichlet_field(fixed, values);
+  const Eigen::VectorXd slow = dirichlet_field(L, unique_fixed, unique_values);
+  EXPECT_LT((fast - slow).lpNorm<Eigen::Infinity>(), 1e-9);
+  for (std::size_t i = 0; i < unique_fixed.size(); ++i) EXPECT_NEAR(fast[unique_fixed[i]], unique_values[i], 1e-9);
+  for (int v = a * a + b * b; v < total; ++v) EXPECT_EQ(fast[v], 0.0);
+  // One fixed vertex makes its component constant; none, the zero field.
+  const Eigen::VectorXd one = solver.dirichlet_field({a * a + 3}, {0.7});
+  for (int v = a * a; v < a * a + b * b; ++v) EXPECT_NEAR(one[v], 0.7, 1e-12);
+  EXPECT_EQ(solver.dirichlet_field({}, {}).norm(), 0.0);
+  EXPECT_THROW(solver.dirichlet_field({total}, {1.0}), Error);
+  EXPECT_THROW(solver.dirichlet_field({1, 2}, {1.0}), Error);
+}
+
+// The naive field from the factor, with a vertex that is both a T_f and a T_b (left free).
+TEST(HarmonicSolver, TheNaiveFieldFromTheFactorIsTheFactoredOne) {
+  const int n = 25;
+  auto L = graph_laplacian(n * n, random_grid(n, 0, 5));
+  HarmonicSolver solver(L);
+  std::vector<VertexPair> pairs = random_pairs(n * n, 30, 6);
+  pairs.push_back({pairs[0].background, pairs[1].foreground, 1.0});
+  const Eigen::VectorXd fast = solver.naive_field(pairs);
+  EXPECT_LT((fast - naive_field(L, pairs)).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_GE(fast.minCoeff(), -1e-9);  // maximum principle
+  EXPECT_LE(fast.maxCoeff(), 1 + 1e-9);
 }
 
 TEST(DirichletField, ValuesBetweenTheirBounds) {

@@ -100,7 +100,12 @@ TEST_F(DemoTest, AStrokeDrawnTheOtherWayRoundIsTurned) {
 // view, and drawn the other way round), with that view as its stroke camera. The cut is
 // the one of the whole stroke in one view.
 TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
-  CutSession session(demo_->mesh);
+  // The averaged field alone: it is the one that the misplaced pairs of a stroke sampled in
+  // the wrong view move. The naive field's constraints need only straddle the junction, and
+  // on the tail its cut came out as good either way (IoU 0.982 and 0.979).
+  SessionOptions options;
+  options.cut.naive_candidates = false;
+  CutSession session(demo_->mesh, options);
   for (std::size_t c : {std::size_t(0), std::size_t(2), demo_->cuts.cuts.size() - 1}) {
     const CutSpec& spec = demo_->cuts.cuts[c];
     const Camera& first = spec.camera;
@@ -201,11 +206,54 @@ TEST_F(DemoTest, NaiveFieldRunsAndHonoursItsConstraints) {
   CutRequest request = to_request(demo_->cuts.cuts[3]);
   request.method = FieldMethod::Naive;
   CutResult result = session.cut(request);
+  EXPECT_EQ(result.field_used, FieldMethod::Naive);
+  // Every T_f is 1 and every T_b 0, but a vertex that is both (left free: between them).
+  std::set<int> foreground, background;
+  for (const VertexPair& p : result.pairs) foreground.insert(p.foreground), background.insert(p.background);
   for (const VertexPair& p : result.pairs) {
-    EXPECT_TRUE(result.field[p.foreground] == 1.0 || result.field[p.foreground] == result.field[p.foreground]);
-    EXPECT_GE(result.field[p.background], 0.0);
+    if (!background.count(p.foreground)) EXPECT_NEAR(result.field[p.foreground], 1.0, 1e-12);
+    if (!foreground.count(p.background)) EXPECT_NEAR(result.field[p.background], 0.0, 1e-12);
   }
+  EXPECT_GE(result.field.minCoeff(), -1e-9);
+  EXPECT_LE(result.field.maxCoeff(), 1 + 1e-9);
   EXPECT_GT(result.chosen, 0);
+}
+
+// CutOptions::naive_candidates: the naive field's candidates compete with the averaged
+// field's, and the set whose best candidate scores higher is cut. So the chosen score is
+// never below the averaged field's alone; when the averaged field wins, the cut is the
+// averaged-only one; when the naive field wins, the field is the naive one (its
+// constraints hold). The demo's strokes, drawn exactly and shifted 6 px off the junction.
+TEST_F(DemoTest, TheNaiveFieldsCandidatesCompeteAndTheBetterScoreIsCut) {
+  CutSession with(demo_->mesh);
+  SessionOptions alone_options;
+  alone_options.cut.naive_candidates = false;
+  CutSession alone(demo_->mesh, alone_options);
+  int naive_won = 0, cuts = 0;
+  for (const double shift : {0.0, 6.0, -6.0})
+    for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
+      CutRequest request = to_request(demo_->cuts.cuts[c]);
+      for (Stroke& stroke : request.strokes)
+        for (Eigen::Vector2d& p : stroke) p.y() += shift;
+      const CutResult a = with.cut(request), b = alone.cut(request);
+      ++cuts;
+      const double best = a.candidates[a.chosen - 1].score, alone_best = b.candidates[b.chosen - 1].score;
+      EXPECT_GE(best, alone_best) << "cut " << c << " shift " << shift;
+      if (a.field_used == FieldMethod::Fast) {
+        EXPECT_EQ(a.chosen, b.chosen);
+        EXPECT_EQ(a.part_triangles, b.part_triangles);
+        EXPECT_EQ((a.field - b.field).lpNorm<Eigen::Infinity>(), 0.0);
+      } else {
+        ++naive_won;
+        EXPECT_EQ(a.field_used, FieldMethod::Naive);
+        EXPECT_GT(best, alone_best);
+        std::set<int> background;
+        for (const VertexPair& p : a.pairs) background.insert(p.background);
+        for (const VertexPair& p : a.pairs)
+          if (!background.count(p.foreground)) EXPECT_NEAR(a.field[p.foreground], 1.0, 1e-9);
+      }
+    }
+  std::printf("naive field won %d of %d cuts\n", naive_won, cuts);
 }
 
 TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {

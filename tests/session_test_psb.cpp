@@ -363,6 +363,7 @@ TEST(PsbSession, FastFieldEqualsPerPairFieldOnRealMeshes) {
         id, mesh.vertex_count(), label, simulation.max_edge_px, fast.pairs.size(), fast.timings.field,
         slow.timings.field, slow.timings.field / std::max(fast.timings.field, 1e-3), difference);
     EXPECT_LT(difference, 1e-8) << "model " << id;
+    EXPECT_EQ(fast.field_used == FieldMethod::Naive, slow.field_used == FieldMethod::Naive) << "model " << id;
     EXPECT_EQ(fast.chosen, slow.chosen) << "model " << id;
     EXPECT_EQ(fast.part_triangles, slow.part_triangles) << "model " << id;
   }

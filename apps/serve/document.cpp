@@ -285,6 +285,7 @@ json Document::state_json() {
                {"chosen", cut["chosen"]},
                {"flip", cut["flip"]},
                {"turned_strokes", cut["turned_strokes"]},
+               {"field", cut["field"]},
                {"isolines", cut["isolines"]},
                {"triangles", cut["part"]["triangles"]},
                {"area", cut["part"]["area"]},

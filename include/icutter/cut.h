@@ -75,6 +75,14 @@ struct CutOptions {
   // The paper's k_gamma is 5: one very concave loop (often one that wanders into a crease
   // away from the stroke) then crushes every other candidate's Gamma_i. [choice]
   double k_gamma = 0.5;
+  // Ours: the candidates of the naive field (section 3.2.1, the same pairs as hard
+  // constraints) compete with the averaged field's, and the field whose best candidate
+  // scores higher makes the cut. The averaged field is the surer one where the stroke is
+  // rough, but its pairs' dipoles leave the mesh far from the stroke nearly flat; the
+  // naive field's constraints pull the whole part to one side and the rest to the other
+  // (README "Cut quality", stop 20: +62 strokes of 19,746). false: the averaged field
+  // alone (the paper's). [choice]
+  bool naive_candidates = true;
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
   double sample_spacing = 0;  // along isolines for concaveness; 0: the mesh's mean edge length

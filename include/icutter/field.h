@@ -54,6 +54,17 @@ class HarmonicSolver {
   // the whole mesh (on a factor that is not postordered, the whole field is made).
   std::vector<double> averaged_field_at(const std::vector<VertexPair>& pairs, const std::vector<int>& vertices) const;
 
+  // The harmonic field with u = value at the fixed vertices and L u = 0 elsewhere, as
+  // dirichlet_field gives it, from this factor: u = L_g^-1 q + a constant per component, q
+  // the charges at the fixed vertices, from the dense system of their Green's functions
+  // (the Gram matrix of their forward solves, one blocked pass as for the resistances).
+  // No factorization; a backward solve over the mesh and O(k^3) for k fixed vertices. A
+  // component without a fixed vertex is 0; a vertex listed twice keeps its last value. #V.
+  Eigen::VectorXd dirichlet_field(const std::vector<int>& fixed_vertices,
+                                  const std::vector<double>& fixed_values) const;
+  // Section 3.2.1's naive field (naive_field) from this factor. #V.
+  Eigen::VectorXd naive_field(const std::vector<VertexPair>& pairs) const;
+
   // x = L_g^-1 b with the grounded rows of b ignored and x = 0 there. #V.
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;
 
@@ -81,5 +92,8 @@ Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian, con
 // Section 3.2.1: all T_f fixed to 1 and all T_b to 0 at once. A vertex that is both a
 // foreground and a background vertex is left free.
 Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<VertexPair>& pairs);
+// The naive field's fixed vertices (ascending) and their values (1 foreground, 0 background).
+void naive_constraints(const std::vector<VertexPair>& pairs, std::vector<int>& fixed_vertices,
+                       std::vector<double>& fixed_values);
 
 }  // namespace icutter

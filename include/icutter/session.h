@@ -3,6 +3,7 @@
 // segmentation that accepted cuts build. One object per open mesh; each stroke only solves.
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <memory>
@@ -53,6 +54,9 @@ struct CutResult {
   std::vector<int> turned_strokes;  // drawn the other way round: foreground and background swapped
   std::vector<VertexPair> pairs;
   Eigen::VectorXd field;  // #V, 0 outside the segment
+  // Naive when CutOptions::naive_candidates let the naive field's candidates win; else the
+  // request's method.
+  FieldMethod field_used = FieldMethod::Fast;
   std::vector<IsolineCandidate> candidates;
   int chosen = 0;  // 1-based candidate index
   bool flipped = false;
@@ -115,6 +119,11 @@ class CutSession {
  private:
   struct Segment;
   const Segment& segment(int label);
+  // From result's candidates (and the request's isoline, flip): the chosen region, the part
+  // and its refined cut. Throws NoUsableIsoline when no candidate splits the segment or the
+  // part holds no whole triangle (or all of them).
+  void cut_part(CutResult& result, const CutRequest& request, const Segment& seg,
+                const std::vector<int>& stroke_vertices, std::chrono::steady_clock::time_point isolines_start) const;
   // CutOptions::refine_band; stroke_vertices: the used samples' vertices (T_i).
   void refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const;
 

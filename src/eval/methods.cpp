@@ -72,6 +72,9 @@ const MethodTable& methods() {
     add("k-gamma-paper", "[choice] the paper's k_gamma = 5", [](EvalMethod& x) { x.cut.k_gamma = 5; });
     add("no-stroke-coverage", "[choice] no stroke coverage factor in Omega_i (stop 14's)",
         [](EvalMethod& x) { x.cut.coverage_power = 0; });
+    add("averaged-only",
+        "[choice] the averaged field's candidates alone, without the naive field's competing (stop 19's)",
+        [](EvalMethod& x) { x.cut.naive_candidates = false; });
     add("score-whole-boundary",
         "[choice] each candidate scored on its region's whole boundary, not on the lines its cut keeps (stop 15's)",
         [](EvalMethod& x) { x.cut.score_kept_lines = false; });

@@ -51,16 +51,23 @@ Eigen::VectorXd per_pair_field(const Eigen::SparseMatrix<double>& laplacian, con
   return field;
 }
 
-Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<VertexPair>& pairs) {
+void naive_constraints(const std::vector<VertexPair>& pairs, std::vector<int>& fixed_vertices,
+                       std::vector<double>& fixed_values) {
   std::map<int, int> role;  // 1 foreground, 2 background, 3 both (left free)
   for (const VertexPair& p : pairs) {
     role[p.foreground] |= 1;
     role[p.background] |= 2;
   }
+  fixed_vertices.clear();
+  fixed_values.clear();
+  for (const auto& [v, r] : role)
+    if (r != 3) fixed_vertices.push_back(v), fixed_values.push_back(r == 1 ? 1.0 : 0.0);
+}
+
+Eigen::VectorXd naive_field(const Eigen::SparseMatrix<double>& laplacian, const std::vector<VertexPair>& pairs) {
   std::vector<int> vertices;
   std::vector<double> values;
-  for (const auto& [v, r] : role)
-    if (r != 3) vertices.push_back(v), values.push_back(r == 1 ? 1.0 : 0.0);
+  naive_constraints(pairs, vertices, values);
   return dirichlet_field(laplacian, vertices, values);
 }
 

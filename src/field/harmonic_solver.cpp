@@ -2,10 +2,13 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <numeric>
+#include <string>
 
 #include "cholmod_handle.h"
 #include "icutter/field.h"
@@ -39,6 +42,7 @@ struct HarmonicSolver::Impl {
 
   struct FieldTerms;
   FieldTerms field_terms(const std::vector<VertexPair>& pairs, const std::vector<int>& extra_sources) const;
+  FieldTerms dirichlet_terms(const std::vector<int>& fixed_vertices, const std::vector<double>& fixed_values) const;
   Eigen::VectorXd field_from(const FieldTerms& terms) const;
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs_full) const;  // HarmonicSolver::solve
 
@@ -445,6 +449,118 @@ Eigen::VectorXd HarmonicSolver::Impl::field_from(const FieldTerms& t) const {
     field[v] = t.has_pair[comp] ? field[v] + t.constant[comp] : 0.0;
   }
   return field;
+}
+
+// The Dirichlet field's terms. Per component with fixed vertices the unknowns are the
+// charges q at its fixed vertices that are not grounded and its constant a; the equations
+// are u_c = sum_c' K_cc' q_c' + a = value_c at every fixed vertex (K = L_g^-1 among them;
+// the grounded vertex has x = 0, so u = a there) and, when the grounded vertex is free,
+// sum q = 0: no current leaves through it, so u is harmonic there as well.
+HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::dirichlet_terms(const std::vector<int>& fixed_vertices,
+                                                                       const std::vector<double>& fixed_values) const {
+  if (fixed_vertices.size() != fixed_values.size())
+    throw Error(Status::IndexOutOfRange, "dirichlet_field: not one value per fixed vertex");
+  FieldTerms t;
+  t.constant.assign(component_count, 0.0);
+  t.has_pair.assign(component_count, 0);
+  std::map<int, double> fixed;  // by vertex; the last value of a vertex listed twice
+  for (std::size_t i = 0; i < fixed_vertices.size(); ++i) {
+    const int v = fixed_vertices[i];
+    if (v < 0 || v >= n) throw Error(Status::IndexOutOfRange, "dirichlet_field: vertex " + std::to_string(v));
+    fixed[v] = fixed_values[i];
+  }
+  if (fixed.empty()) return t;
+  std::vector<int> charged;  // the fixed vertices with a factor position (not grounded)
+  for (const auto& [v, value] : fixed) {
+    t.has_pair[component[v]] = 1;
+    if (factor_position(v) >= 0) charged.push_back(v);
+  }
+  const int k = static_cast<int>(charged.size());
+  // K among the charged vertices, row rank[i] for charged[i].
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(k, k);
+  std::vector<int> rank(k);
+  t.from_sources = factor && postordered;
+  if (t.from_sources && k > 0) {
+    std::vector<VertexPair> ones;
+    for (int v : charged) ones.push_back({v, v, 1.0});
+    std::vector<double> unused_r, unused_xb;
+    resistances(ones, unused_r, unused_xb);  // the forward solves, in `block` by source
+    // K = sum over the paths' nodes of y y^T on the node's range of sources: a run of nodes
+    // with one range (the separators high in the tree, below every source) is one product.
+    const std::size_t m = union_nodes.size();
+    for (std::size_t a = 0; a < m;) {
+      std::size_t b = a + 1;
+      while (b < m && range_lo[b] == range_lo[a] && range_hi[b] == range_hi[a]) ++b;
+      const int lo = range_lo[a], width = range_hi[a] - lo;
+      const Eigen::Map<const Eigen::MatrixXd> Y(block.data() + offset[a], width, static_cast<Eigen::Index>(b - a));
+      K.block(lo, lo, width, width).selfadjointView<Eigen::Lower>().rankUpdate(Y);
+      a = b;
+    }
+    K = K.selfadjointView<Eigen::Lower>();
+    for (int i = 0; i < k; ++i)
+      rank[i] = static_cast<int>(std::lower_bound(sources.begin(), sources.end(), factor_position(charged[i])) -
+                                 sources.begin());
+    t.weight.assign(sources.size(), 0.0);
+  } else {
+    t.from_sources = false;
+    t.r = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < k; ++i) {  // no forward solves to reuse: a full solve per vertex
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+      e[charged[i]] = 1;
+      const Eigen::VectorXd x = solve(e);
+      for (int j = 0; j < k; ++j) K(j, i) = x[charged[j]];
+      rank[i] = i;
+    }
+  }
+  // One dense system per component.
+  std::map<int, std::vector<int>> members;  // component: indices into `charged`
+  for (int i = 0; i < k; ++i) members[component[charged[i]]].push_back(i);
+  for (int comp = 0; comp < component_count; ++comp) {
+    if (!t.has_pair[comp]) continue;
+    const std::vector<int>& in = members[comp];
+    const int s = static_cast<int>(in.size());
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(s + 1, s + 1);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(s + 1);
+    for (int r = 0; r < s; ++r) {
+      for (int c = 0; c < s; ++c) A(r, c) = K(rank[in[r]], rank[in[c]]);
+      A(r, s) = 1;
+      rhs[r] = fixed.at(charged[in[r]]);
+    }
+    // The grounded vertex: fixed (u = a there) or free (the charges sum to 0).
+    const auto grounded = std::find_if(fixed.begin(), fixed.end(), [&](const std::pair<const int, double>& f) {
+      return component[f.first] == comp && factor_position(f.first) < 0;
+    });
+    if (grounded != fixed.end()) {
+      A(s, s) = 1;
+      rhs[s] = grounded->second;
+    } else {
+      A.row(s).head(s).setOnes();
+    }
+    const Eigen::VectorXd z = A.fullPivLu().solve(rhs);
+    if (!z.allFinite())
+      throw Error(Status::NumericalFailure, "dirichlet_field: the fixed vertices' system is singular");
+    for (int r = 0; r < s; ++r) {
+      if (t.from_sources)
+        t.weight[rank[in[r]]] = z[r];
+      else
+        t.r[charged[in[r]]] = z[r];
+    }
+    t.constant[comp] = z[s];
+  }
+  return t;
+}
+
+Eigen::VectorXd HarmonicSolver::dirichlet_field(const std::vector<int>& fixed_vertices,
+                                                const std::vector<double>& fixed_values) const {
+  const Impl& s = *impl_;
+  return s.field_from(s.dirichlet_terms(fixed_vertices, fixed_values));
+}
+
+Eigen::VectorXd HarmonicSolver::naive_field(const std::vector<VertexPair>& pairs) const {
+  std::vector<int> vertices;
+  std::vector<double> values;
+  naive_constraints(pairs, vertices, values);
+  return dirichlet_field(vertices, values);
 }
 
 Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pairs) const {

@@ -220,6 +220,9 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
             {"is_region_above_isoline", result.part_is_region}}},
           {"flip", result.flipped},
           {"turned_strokes", result.turned_strokes},
+          // The field whose isoline is the cut: the averaged one, or the naive one when its
+          // candidates scored higher (CutOptions::naive_candidates).
+          {"field", result.field_used == FieldMethod::Naive ? "naive" : "averaged"},
           {"pairs", {{"used", used}, {"dropped", dropped}}},
           {"isolines", isolines},
           {"chosen", result.chosen},

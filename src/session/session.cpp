@@ -181,6 +181,14 @@ CutResult CutSession::cut(const CutRequest& request) {
       result.field = naive_field(seg.laplacian, result.pairs);
       break;
   }
+  result.field_used = request.method;
+  // The naive field's candidates compete (CutOptions::naive_candidates): from the same
+  // factor for the fast method, factored afresh for the paper's per-pair way.
+  Eigen::VectorXd other_field;
+  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive;
+  if (with_naive)
+    other_field = request.method == FieldMethod::Fast ? seg.solver->naive_field(result.pairs)
+                                                      : naive_field(seg.laplacian, result.pairs);
   result.timings.field = ms_since(t);
 
   // 3.3 isolines, the choice, the part
@@ -190,6 +198,37 @@ CutResult CutSession::cut(const CutRequest& request) {
     if (s.used && s.vertex >= 0) stroke_vertices.push_back(s.vertex);
   result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut,
                                          sweep_.get(), stroke_vertices);
+  // The field whose best candidate scores higher makes the cut; the other waits in case
+  // that cut leaves no whole triangle on one side (a mesh of a few triangles).
+  std::vector<IsolineCandidate> other_candidates;
+  FieldMethod other_method = FieldMethod::Naive;
+  if (with_naive) {
+    other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
+                                          sweep_.get(), stroke_vertices);
+    const int mine = choose_isoline(result.candidates), other = choose_isoline(other_candidates);
+    if (other > 0 && (mine == 0 || other_candidates[other - 1].score > result.candidates[mine - 1].score)) {
+      std::swap(result.field, other_field);
+      std::swap(result.candidates, other_candidates);
+      other_method = result.field_used;
+      result.field_used = FieldMethod::Naive;
+    }
+  }
+  try {
+    cut_part(result, request, seg, stroke_vertices, t);
+  } catch (const Error& e) {
+    if (e.status() != Status::NoUsableIsoline || choose_isoline(other_candidates) == 0) throw;
+    result.field = std::move(other_field);
+    result.candidates = std::move(other_candidates);
+    result.field_used = other_method;
+    cut_part(result, request, seg, stroke_vertices, t);
+  }
+  result.timings.total = ms_since(start) - result.timings.factor;
+  return result;
+}
+
+void CutSession::cut_part(CutResult& result, const CutRequest& request, const Segment& seg,
+                          const std::vector<int>& stroke_vertices,
+                          std::chrono::steady_clock::time_point isolines_start) const {
   if (request.isoline != 0) {
     if (request.isoline < 1 || request.isoline > static_cast<int>(result.candidates.size()))
       throw Error(Status::InvalidCutFile, "isoline must be between 1 and " + std::to_string(result.candidates.size()));
@@ -208,6 +247,7 @@ CutResult CutSession::cut(const CutRequest& request) {
     keep_background_piece(mesh_, geometry_.topology, result.field, seg.faces, result.pairs, chosen);
   const int nf = mesh_.face_count();
   result.part_region.assign(nf, 0);
+  result.part_triangles.clear();
   auto above = [&](int f) {
     return area_fraction_above(result.field[mesh_.F(f, 0)], result.field[mesh_.F(f, 1)], result.field[mesh_.F(f, 2)],
                                chosen.value);
@@ -229,8 +269,9 @@ CutResult CutSession::cut(const CutRequest& request) {
     if (in_region_side == result.part_is_region) result.part_triangles.push_back(f);
   }
   result.cut = chosen.region.boundary;
-  result.timings.isolines = ms_since(t);
-  t = std::chrono::steady_clock::now();
+  result.timings.isolines = ms_since(isolines_start);
+  const auto t = std::chrono::steady_clock::now();
+  result.refined = false;
   if (options_.cut.refine_band > 0 && result.candidates.size() > 1) refine(result, seg, stroke_vertices);
   result.timings.refine = ms_since(t);
   // Labels are per triangle: a part that gets none of them (or all of the segment's) would
@@ -240,8 +281,6 @@ CutResult CutSession::cut(const CutRequest& request) {
     throw Error(Status::NoUsableIsoline, "isoline " + std::to_string(result.chosen) +
                                              " leaves no whole triangle on one side (the mesh is too coarse there: " +
                                              std::to_string(segment_triangles) + " triangles in the segment)");
-  result.timings.total = ms_since(start) - result.timings.factor;
-  return result;
 }
 
 void CutSession::refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const {
