@@ -8,6 +8,7 @@
 #include <iterator>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #include "eval/eval_internal.h"
 #include "icutter/eval.h"
@@ -399,6 +400,9 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
   for (const StrokeCase& c : a.cases) ok += c.outcomes[0].iou >= 0.9 && c.outcomes[0].error.empty();
   EXPECT_EQ(s[0].successes, ok);
   EXPECT_GE(s[0].success, 0.5) << summary_markdown(a);  // octopus legs: 23/24 in the session test
+  int naive = 0;  // cuts the naive field's candidates made (CutOptions::naive_candidates)
+  for (const StrokeCase& c : a.cases) naive += c.outcomes[0].error.empty() && c.outcomes[0].naive_field;
+  EXPECT_EQ(s[0].naive_cuts, naive);
   const std::string line = summary_line(a);
   EXPECT_TRUE(std::regex_match(
       line,
@@ -464,6 +468,26 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
     EXPECT_EQ(columns(line), columns(header)) << line;
   }
   EXPECT_EQ(lines, static_cast<int>(a.full.size()));
+  // cases.tsv names the field of each cut.
+  std::ifstream cases(dir / "cases.tsv");
+  std::getline(cases, header);
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream in(line);
+    for (std::string cell; std::getline(in, cell, '\t');) cells.push_back(cell);
+    return cells;
+  };
+  const std::vector<std::string> names = split(header);
+  const auto field_column = std::find(names.begin(), names.end(), "icutter_field") - names.begin();
+  ASSERT_LT(field_column, static_cast<long>(names.size())) << header;
+  int naive_lines = 0, case_lines = 0;
+  for (std::string line; std::getline(cases, line); ++case_lines) {
+    const std::string field = split(line).at(field_column);
+    EXPECT_TRUE(field == "averaged" || field == "naive" || field.empty()) << line;
+    naive_lines += field == "naive";
+  }
+  EXPECT_EQ(case_lines, static_cast<int>(a.cases.size()));
+  EXPECT_EQ(naive_lines, naive);
   std::filesystem::remove_all(dir);
 }
 

@@ -75,6 +75,7 @@ struct MethodOutcome {
   double rand_error = 1;       // 1 - RI of {part, rest} against {segment, rest}
   double cut_discrepancy = 0;  // of the same two segmentations (paper form); NaN if undefined
   int chosen = 0;              // isoline
+  bool naive_field = false;    // the naive field's candidates made the cut (CutOptions::naive_candidates)
   int best_isoline = 0;        // with diagnose, on a failure: the candidate with the best IoU (0: not run)
   double best_iou = 0;         // its IoU
   // With diagnose, on a failure: the IoU over the triangles the user's camera sees (whose
@@ -160,6 +161,9 @@ struct MethodSummary {
   // With second_stroke: strokes that reach IoU 0.9 with one stroke or two, -1 when not run;
   // failures with no second view.
   int successes_two_strokes = -1, without_second_view = 0;
+  // Cuts the naive field's candidates made (CutOptions::naive_candidates), and how many of
+  // them succeeded.
+  int naive_cuts = 0, naive_successes = 0;
 };
 
 std::vector<MethodSummary> summarize(const EvalResults& results);

@@ -139,6 +139,7 @@ MethodOutcome run_method(CutSession& session, const EvalMethod& method, const Cu
   }
   out.ms = ms_since(start);
   out.chosen = result.chosen;
+  out.naive_field = result.field_used == FieldMethod::Naive;
   std::vector<char> part(mesh.face_count(), 0);
   for (int t : result.part_triangles) part[t] = 1;
   // One pass gives the IoU (as iou() computes it) and which way it missed.

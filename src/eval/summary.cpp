@@ -63,6 +63,8 @@ std::vector<MethodSummary> summarize(const EvalResults& results) {
       by_part[{c.model, c.human, c.label}].push_back(o.iou);
       if (!ok && o.best_isoline > 0) (o.best_iou >= 0.9 ? s.choice_failures : s.field_failures) += 1;
       s.hidden_failures += !ok && o.seen_iou >= 0.9;
+      s.naive_cuts += o.error.empty() && o.naive_field;
+      s.naive_successes += ok && o.naive_field;
       if (o.iou_two_strokes >= 0) {
         s.successes_two_strokes = std::max(s.successes_two_strokes, 0) + (o.iou_two_strokes >= 0.9);
         s.without_second_view += !ok && !c.second_view;
@@ -146,6 +148,14 @@ std::string summary_markdown(const EvalResults& results) {
         << s.cases << ") reach IoU 0.9 within two strokes; " << s.without_second_view
         << " failures had no other view of the boundary.\n";
   }
+  for (const MethodSummary& s : methods)
+    if (s.naive_cuts > 0 && s.naive_cuts < s.cases - s.errors)  // both fields made cuts
+      out << "\n"
+          << s.method << ": the naive field's candidates scored higher and made " << s.naive_cuts << " of the "
+          << s.cases - s.errors << " cuts (" << fixed(100.0 * s.naive_successes / s.naive_cuts, 1)
+          << "% of them succeed; the averaged field's "
+          << fixed(100.0 * (s.successes - s.naive_successes) / std::max(1, s.cases - s.errors - s.naive_cuts), 1)
+          << "%).\n";
   for (const MethodSummary& s : methods)
     if (s.choice_failures + s.field_failures > 0)
       out << "\nFailures of " << s.method << " diagnosed (every candidate isoline tried): " << s.choice_failures
