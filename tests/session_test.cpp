@@ -220,12 +220,17 @@ TEST_F(DemoTest, NaiveFieldRunsAndHonoursItsConstraints) {
 }
 
 // CutOptions::naive_candidates: the naive field's candidates compete with the averaged
-// field's, and the set whose best candidate scores higher is cut. So the chosen score is
-// never below the averaged field's alone; when the averaged field wins, the cut is the
-// averaged-only one; when the naive field wins, the field is the naive one (its
-// constraints hold). The demo's strokes, drawn exactly and shifted 6 px off the junction.
+// field's, and the naive field's best must score naive_margin times the averaged field's
+// to be cut. So the chosen score is never below the averaged field's alone; when the
+// averaged field wins, the cut is the averaged-only one; when the naive field wins, the
+// field is the naive one (its constraints hold). The demo's strokes, drawn exactly and
+// shifted 6 px off the junction.
 TEST_F(DemoTest, TheNaiveFieldsCandidatesCompeteAndTheBetterScoreIsCut) {
-  CutSession with(demo_->mesh);
+  // Margin 1 here, so that both fields win some of the demo's strokes (16 of 24 go to the
+  // naive field; with the default margin, 1.5, none does).
+  SessionOptions with_options;
+  with_options.cut.naive_margin = 1;
+  CutSession with(demo_->mesh, with_options);
   SessionOptions alone_options;
   alone_options.cut.naive_candidates = false;
   CutSession alone(demo_->mesh, alone_options);
@@ -246,14 +251,15 @@ TEST_F(DemoTest, TheNaiveFieldsCandidatesCompeteAndTheBetterScoreIsCut) {
       } else {
         ++naive_won;
         EXPECT_EQ(a.field_used, FieldMethod::Naive);
-        EXPECT_GT(best, alone_best);
+        EXPECT_GT(best, with.options().cut.naive_margin * alone_best);
         std::set<int> background;
         for (const VertexPair& p : a.pairs) background.insert(p.background);
         for (const VertexPair& p : a.pairs)
           if (!background.count(p.foreground)) EXPECT_NEAR(a.field[p.foreground], 1.0, 1e-9);
       }
     }
-  std::printf("naive field won %d of %d cuts\n", naive_won, cuts);
+  EXPECT_GT(naive_won, 0);
+  EXPECT_LT(naive_won, cuts);
 }
 
 TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {

@@ -80,9 +80,14 @@ struct CutOptions {
   // scores higher makes the cut. The averaged field is the surer one where the stroke is
   // rough, but its pairs' dipoles leave the mesh far from the stroke nearly flat; the
   // naive field's constraints pull the whole part to one side and the rest to the other
-  // (README "Cut quality", stop 20: +62 strokes of 19,746). false: the averaged field
+  // (README "Cut quality", stop 20: +55 strokes of 19,746). false: the averaged field
   // alone (the paper's). [choice]
   bool naive_candidates = true;
+  // The naive field's best candidate must score this many times the averaged field's to
+  // win. Its cuts are a little rougher where both succeed, so a tie goes to the averaged
+  // field: 1.5 keeps the gain in success (+55 strokes against +62 with 1) and raises the
+  // median IoU (0.97724 against 0.97696; the averaged field alone 0.97718). [choice]
+  double naive_margin = 1.5;
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
   double sample_spacing = 0;  // along isolines for concaveness; 0: the mesh's mean edge length

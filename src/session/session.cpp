@@ -206,7 +206,8 @@ CutResult CutSession::cut(const CutRequest& request) {
     other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
                                           sweep_.get(), stroke_vertices);
     const int mine = choose_isoline(result.candidates), other = choose_isoline(other_candidates);
-    if (other > 0 && (mine == 0 || other_candidates[other - 1].score > result.candidates[mine - 1].score)) {
+    if (other > 0 && (mine == 0 || other_candidates[other - 1].score >
+                                       options_.cut.naive_margin * result.candidates[mine - 1].score)) {
       std::swap(result.field, other_field);
       std::swap(result.candidates, other_candidates);
       other_method = result.field_used;
