@@ -42,8 +42,8 @@ struct CutRequest {
 struct CutTimings {     // milliseconds
   double factor = 0;    // the segment's Laplacian and its factorization, when not cached
   double sampling = 0;  // RT1
-  double field = 0;     // RT2
-  double isolines = 0;  // RT3
+  double field = 0;     // RT2: the request's field
+  double isolines = 0;  // RT3, with the naive field and its candidates beside (CutOptions::naive_candidates)
   double refine = 0;    // CutOptions::refine_band: the cut moved onto the creases (ours)
   double total = 0;     // stroke in, labels out
 };
@@ -138,6 +138,7 @@ class CutSession {
   SplitMesh split_;
   std::map<int, std::unique_ptr<Segment>> segments_;  // cached factorization per label
   std::unique_ptr<SweepWorkspace> sweep_;             // isoline scratch buffers, reused per stroke
+  std::unique_ptr<SweepWorkspace> naive_sweep_;       // the same for the naive field's candidates
 };
 
 }  // namespace icutter

@@ -1,5 +1,8 @@
 #include "icutter/session.h"
 
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
 #include <algorithm>
 #include <chrono>
 #include <future>
@@ -71,6 +74,7 @@ CutSession::CutSession(Mesh mesh, SessionOptions options) : mesh_(std::move(mesh
   triangle_labels_.assign(mesh_.face_count(), 0);
   split_ = SplitMesh(mesh_);
   sweep_ = std::make_unique<SweepWorkspace>();
+  naive_sweep_ = std::make_unique<SweepWorkspace>();
   progress("factorization and ray casting", 0.4);
   const Segment& whole = segment(0);
   auto [raycaster, raycast_ms] = build_raycaster.get();
@@ -182,13 +186,6 @@ CutResult CutSession::cut(const CutRequest& request) {
       break;
   }
   result.field_used = request.method;
-  // The naive field's candidates compete (CutOptions::naive_candidates): from the same
-  // factor for the fast method, factored afresh for the paper's per-pair way.
-  Eigen::VectorXd other_field;
-  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive;
-  if (with_naive)
-    other_field = request.method == FieldMethod::Fast ? seg.solver->naive_field(result.pairs)
-                                                      : naive_field(seg.laplacian, result.pairs);
   result.timings.field = ms_since(t);
 
   // 3.3 isolines, the choice, the part
@@ -196,15 +193,36 @@ CutResult CutSession::cut(const CutRequest& request) {
   std::vector<int> stroke_vertices;
   for (const StrokeSample& s : result.samples)
     if (s.used && s.vertex >= 0) stroke_vertices.push_back(s.vertex);
-  result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut,
-                                         sweep_.get(), stroke_vertices);
+  // The naive field's candidates compete (CutOptions::naive_candidates): its field (from the
+  // same factor for the fast method, factored afresh for the paper's per-pair way) and its
+  // candidates are made beside the averaged field's candidates, with their own workspace.
+  Eigen::VectorXd other_field;
+  std::vector<IsolineCandidate> other_candidates;
+  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive;
+  // Isolated: a thread waiting for the naive task takes no unrelated work (another model's
+  // whole cut, in eval).
+  tbb::this_task_arena::isolate([&] {
+    tbb::task_group naive_task;
+    if (with_naive)
+      naive_task.run([&] {
+        other_field = request.method == FieldMethod::Fast ? seg.solver->naive_field(result.pairs)
+                                                          : naive_field(seg.laplacian, result.pairs);
+        other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
+                                              naive_sweep_.get(), stroke_vertices);
+      });
+    try {
+      result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut,
+                                             sweep_.get(), stroke_vertices);
+    } catch (...) {
+      naive_task.wait();
+      throw;
+    }
+    naive_task.wait();  // rethrows the naive field's error
+  });
   // The field whose best candidate scores higher makes the cut; the other waits in case
   // that cut leaves no whole triangle on one side (a mesh of a few triangles).
-  std::vector<IsolineCandidate> other_candidates;
   FieldMethod other_method = FieldMethod::Naive;
   if (with_naive) {
-    other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
-                                          sweep_.get(), stroke_vertices);
     const int mine = choose_isoline(result.candidates), other = choose_isoline(other_candidates);
     if (other > 0 && (mine == 0 || other_candidates[other - 1].score >
                                        options_.cut.naive_margin * result.candidates[mine - 1].score)) {
