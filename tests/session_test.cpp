@@ -260,6 +260,14 @@ TEST_F(DemoTest, TheNaiveFieldsCandidatesCompeteAndTheBetterScoreIsCut) {
     }
   EXPECT_GT(naive_won, 0);
   EXPECT_LT(naive_won, cuts);
+  // A cut with more pairs than naive_max_pairs goes by the averaged field alone.
+  with_options.cut.naive_max_pairs = 1;
+  CutSession few(demo_->mesh, with_options);
+  for (const CutSpec& spec : demo_->cuts.cuts) {
+    const CutResult a = few.cut(to_request(spec)), b = alone.cut(to_request(spec));
+    EXPECT_EQ(a.field_used, FieldMethod::Fast);
+    EXPECT_EQ(a.part_triangles, b.part_triangles);
+  }
 }
 
 TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {

@@ -88,6 +88,9 @@ struct CutOptions {
   // field: 1.5 keeps the gain in success (+55 strokes against +62 with 1) and raises the
   // median IoU (0.97724 against 0.97696; the averaged field alone 0.97718). [choice]
   double naive_margin = 1.5;
+  // Only cuts with at most this many pairs (a long scribble has up to 2,000): the naive
+  // field's dense system grows as the cube of its fixed vertices.
+  int naive_max_pairs = 256;
   IsolineSelection selection = IsolineSelection::ICutter;
   RegionRule region_rule = RegionRule::MajorityForeground;
   double sample_spacing = 0;  // along isolines for concaveness; 0: the mesh's mean edge length

@@ -60,6 +60,8 @@ class HarmonicSolver {
   // (the Gram matrix of their forward solves, one blocked pass as for the resistances).
   // No factorization; a backward solve over the mesh and O(k^3) for k fixed vertices. A
   // component without a fixed vertex is 0; a vertex listed twice keeps its last value. #V.
+  // Throws Error(IndexOutOfRange) for a vertex outside #V or not one value per vertex, and
+  // Error(NumericalFailure) when the fixed vertices' system gives no finite charges.
   Eigen::VectorXd dirichlet_field(const std::vector<int>& fixed_vertices,
                                   const std::vector<double>& fixed_values) const;
   // Section 3.2.1's naive field (naive_field) from this factor. #V.

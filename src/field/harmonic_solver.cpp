@@ -536,7 +536,7 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::dirichlet_terms(const std
     } else {
       A.row(s).head(s).setOnes();
     }
-    const Eigen::VectorXd z = A.fullPivLu().solve(rhs);
+    const Eigen::VectorXd z = A.partialPivLu().solve(rhs);
     if (!z.allFinite())
       throw Error(Status::NumericalFailure, "dirichlet_field: the fixed vertices' system is singular");
     for (int r = 0; r < s; ++r) {

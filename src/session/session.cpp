@@ -198,17 +198,22 @@ CutResult CutSession::cut(const CutRequest& request) {
   // candidates are made beside the averaged field's candidates, with their own workspace.
   Eigen::VectorXd other_field;
   std::vector<IsolineCandidate> other_candidates;
-  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive;
+  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive &&
+                          static_cast<int>(result.pairs.size()) <= options_.cut.naive_max_pairs;
   // Isolated: a thread waiting for the naive task takes no unrelated work (another model's
   // whole cut, in eval).
   tbb::this_task_arena::isolate([&] {
     tbb::task_group naive_task;
     if (with_naive)
       naive_task.run([&] {
-        other_field = request.method == FieldMethod::Fast ? seg.solver->naive_field(result.pairs)
-                                                          : naive_field(seg.laplacian, result.pairs);
-        other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
-                                              naive_sweep_.get(), stroke_vertices);
+        try {
+          other_field = request.method == FieldMethod::Fast ? seg.solver->naive_field(result.pairs)
+                                                            : naive_field(seg.laplacian, result.pairs);
+          other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
+                                                naive_sweep_.get(), stroke_vertices);
+        } catch (const Error&) {  // a competitor that fails leaves the averaged field alone
+          other_candidates.clear();
+        }
       });
     try {
       result.candidates = isoline_candidates(mesh_, geometry_, result.field, seg.faces, result.pairs, options_.cut,
@@ -217,7 +222,7 @@ CutResult CutSession::cut(const CutRequest& request) {
       naive_task.wait();
       throw;
     }
-    naive_task.wait();  // rethrows the naive field's error
+    naive_task.wait();
   });
   // The field whose best candidate scores higher makes the cut; the other waits in case
   // that cut leaves no whole triangle on one side (a mesh of a few triangles).
