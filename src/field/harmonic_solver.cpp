@@ -122,6 +122,9 @@ struct HarmonicSolver::Impl {
     R.assign(pairs.size(), 0.0);
     xb.assign(pairs.size(), 0.0);
     for (std::size_t i = 0; i < pairs.size(); ++i) {
+      // A vertex alone (the sources averaged_field_at and dirichlet_field ride along): R and
+      // x_b are 0, and only its forward solve was wanted.
+      if (pairs[i].foreground == pairs[i].background) continue;
       const int pf = factor_position(pairs[i].foreground), pb = factor_position(pairs[i].background);
       const int rf = rank_of(pf), rb = rank_of(pb);
       // z = y_f - y_b over path(f), then over the part of path(b) that is not above f.
