@@ -292,6 +292,33 @@ TEST(HarmonicSolver, TheNaiveFieldFromTheFactorIsTheFactoredOne) {
   EXPECT_LE(fast.maxCoeff(), 1 + 1e-9);
 }
 
+// Both fields at once share their solves and equal each made alone: two components, pairs
+// on both, the grounded vertices among the pair vertices, a vertex both a T_f and a T_b.
+TEST(HarmonicSolver, BothFieldsAtOnceEqualEachMadeAlone) {
+  const int a = 25, b = 10;
+  auto edges = random_grid(a, 0, 7);
+  const auto second = random_grid(b, a * a, 8);
+  edges.insert(edges.end(), second.begin(), second.end());
+  auto L = graph_laplacian(a * a + b * b, edges);
+  HarmonicSolver solver(L);
+  ASSERT_EQ(solver.component_count(), 2);
+  std::vector<VertexPair> pairs = random_pairs(a * a, 20, 12);
+  pairs.push_back({0, pairs[0].foreground, 0.5});  // vertex 0 is grounded
+  pairs.push_back({pairs[1].background, pairs[2].foreground, 1.0});
+  pairs.push_back({a * a, a * a + b * b - 1, 2.0});
+  pairs.push_back({a * a + 7, a * a + 33, 0.3});
+  Eigen::VectorXd averaged, naive;
+  solver.averaged_and_naive_field(pairs, averaged, naive);
+  ASSERT_EQ(naive.size(), a * a + b * b);
+  EXPECT_LT((averaged - solver.averaged_field(pairs)).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LT((naive - solver.naive_field(pairs)).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_LT((naive - naive_field(L, pairs)).lpNorm<Eigen::Infinity>(), 1e-9);
+  // Pairs of one vertex only: no constraint at all, both fields 0.
+  solver.averaged_and_naive_field({{5, 5, 1.0}}, averaged, naive);
+  EXPECT_EQ(averaged.norm(), 0.0);
+  EXPECT_EQ(naive.norm(), 0.0);
+}
+
 TEST(DirichletField, ValuesBetweenTheirBounds) {
   const int n = 20;
   auto L = graph_laplacian(n * n, random_grid(n, 0, 11));

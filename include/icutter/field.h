@@ -66,6 +66,14 @@ class HarmonicSolver {
                                   const std::vector<double>& fixed_values) const;
   // Section 3.2.1's naive field (naive_field) from this factor. #V.
   Eigen::VectorXd naive_field(const std::vector<VertexPair>& pairs) const;
+  // Both fields of the same pairs at once, each equal to averaged_field / naive_field: the
+  // naive field's fixed vertices are the pairs' vertices, so their forward solves are made
+  // once, and one backward pass over the factor makes both fields (a pass costs the
+  // factor's memory traffic, about the same for two right-hand sides as for one). #V each.
+  // naive is left empty (size 0) when its fixed vertices' system gives no finite charges;
+  // the averaged field is made all the same (its errors are averaged_field's).
+  void averaged_and_naive_field(const std::vector<VertexPair>& pairs, Eigen::VectorXd& averaged,
+                                Eigen::VectorXd& naive) const;
 
   // x = L_g^-1 b with the grounded rows of b ignored and x = 0 there. #V.
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;

@@ -42,8 +42,8 @@ struct CutRequest {
 struct CutTimings {     // milliseconds
   double factor = 0;    // the segment's Laplacian and its factorization, when not cached
   double sampling = 0;  // RT1
-  double field = 0;     // RT2: the request's field
-  double isolines = 0;  // RT3, with the naive field and its candidates beside (CutOptions::naive_candidates)
+  double field = 0;     // RT2: the request's field, and the naive field with it (CutOptions::naive_candidates)
+  double isolines = 0;  // RT3, with the naive field's candidates beside
   double refine = 0;    // CutOptions::refine_band: the cut moved onto the creases (ours)
   double total = 0;     // stroke in, labels out
 };

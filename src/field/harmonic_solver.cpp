@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "cholmod_handle.h"
@@ -42,8 +43,14 @@ struct HarmonicSolver::Impl {
 
   struct FieldTerms;
   FieldTerms field_terms(const std::vector<VertexPair>& pairs, const std::vector<int>& extra_sources) const;
-  FieldTerms dirichlet_terms(const std::vector<int>& fixed_vertices, const std::vector<double>& fixed_values) const;
-  Eigen::VectorXd field_from(const FieldTerms& terms) const;
+  // forward_done: the forward solves of every fixed vertex are already in `block` (made for
+  // the averaged field of pairs over the same vertices), so none are made again.
+  FieldTerms dirichlet_terms(const std::vector<int>& fixed_vertices, const std::vector<double>& fixed_values,
+                             bool forward_done = false) const;
+  // The fields of several terms that share one set of forward solves, with one backward
+  // pass over the factor for all of them.
+  std::vector<Eigen::VectorXd> fields_from(const std::vector<const FieldTerms*>& terms) const;
+  Eigen::VectorXd field_from(const FieldTerms& terms) const { return std::move(fields_from({&terms})[0]); }
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs_full) const;  // HarmonicSolver::solve
 
   // The elimination tree (parent: the first row below the diagonal), the first descendant of
@@ -146,45 +153,67 @@ struct HarmonicSolver::Impl {
     for (int j : union_nodes) slot_of[j] = -1;
   }
 
-  // The field G^-T y for y = sum_s weight[s] y_s, the y_s being the forward solves that
-  // resistances() left in `block` (weight per source, in the order of `sources`). CHOLMOD's
-  // full solve would redo the forward half, which is nonzero only on the union of the
-  // sources' paths; the backward half reads every column once (x_j = (y_j - sum_i G_ij x_i)
-  // / G_jj, the rows i below j already known). Returns x per factor position.
-  const std::vector<double>& backward_from_sources(const std::vector<double>& weight) const {
-    const int kept = factor->size();
+  // The fields G^-T y for y = sum_s weight[s] y_s, the y_s being the forward solves that
+  // resistances() left in `block` (weight per source, in the order of `sources`), one per
+  // weight vector. CHOLMOD's full solve would redo the forward half, which is nonzero only
+  // on the union of the sources' paths; the backward half reads every column once (x_j =
+  // (y_j - sum_i G_ij x_i) / G_jj, the rows i below j already known), for every field at
+  // once: the factor's memory, not the arithmetic, is what a pass costs. Returns x per
+  // factor position, the fields interleaved (x[j * #weights + w]).
+  const std::vector<double>& backward_from_sources(const std::vector<const std::vector<double>*>& weights) const {
+    const int kept = factor->size(), width = static_cast<int>(weights.size());
     std::vector<double>& x = rhs;
-    x.assign(kept, 0.0);
+    x.assign(static_cast<std::size_t>(kept) * width, 0.0);
     for (std::size_t k = 0; k < union_nodes.size(); ++k) {
       const double* yk = block.data() + offset[k];
-      double sum = 0;
-      for (int r = range_lo[k]; r < range_hi[k]; ++r) sum += weight[r] * yk[r - range_lo[k]];
-      x[union_nodes[k]] = sum;
+      for (int w = 0; w < width; ++w) {
+        double sum = 0;
+        for (int r = range_lo[k]; r < range_hi[k]; ++r) sum += (*weights[w])[r] * yk[r - range_lo[k]];
+        x[static_cast<std::size_t>(union_nodes[k]) * width + w] = sum;
+      }
     }
     // Isolated: a thread waiting here takes no unrelated work (another model's, in eval).
-    tbb::this_task_arena::isolate([&] { backward_forest(0, kept - 1, x); });
+    tbb::this_task_arena::isolate([&] {
+      switch (width) {
+        case 1:
+          backward_forest<1>(0, kept - 1, x);
+          break;
+        case 2:
+          backward_forest<2>(0, kept - 1, x);
+          break;
+        default:
+          throw Error(Status::NumericalFailure, "backward solve: at most two fields at once");
+      }
+    });
     return x;
   }
 
-  // Column j of the backward solve, once every ancestor of j is done.
+  // Column j of the backward solve of W interleaved fields, once every ancestor of j is done.
+  template <int W>
   void backward_column(int j, std::vector<double>& x) const {
     const detail::FactorColumn col = factor->column(j);
-    double sum = x[j];
-    for (int q = 1; q < col.count; ++q) sum -= col.values[q] * x[col.rows[q]];
-    x[j] = sum / col.values[0];
+    double sum[W];
+    for (int w = 0; w < W; ++w) sum[w] = x[static_cast<std::size_t>(j) * W + w];
+    for (int q = 1; q < col.count; ++q) {
+      const double l = col.values[q];
+      const double* xi = x.data() + static_cast<std::size_t>(col.rows[q]) * W;
+      for (int w = 0; w < W; ++w) sum[w] -= l * xi[w];
+    }
+    for (int w = 0; w < W; ++w) x[static_cast<std::size_t>(j) * W + w] = sum[w] / col.values[0];
   }
 
   // The backward solve over the whole subtrees that make up positions lo..hi (postorder:
   // the last is a root, its subtree first_descendant[hi]..hi, and so on leftwards). Sibling
   // subtrees share no rows, so they run in parallel once their parent is done: runs of
   // small ones as one sweep each, large ones as tasks (backward_subtree).
+  template <int W>
   void backward_forest(int lo, int hi, std::vector<double>& x) const {
     tbb::task_group tasks;
     int small_hi = -1;  // a run of adjacent small subtrees, swept as one task
     auto flush_small = [&](int small_lo) {
       if (small_hi >= small_lo)
         tasks.run([this, small_lo, small_hi, &x] {
-          for (int j = small_hi; j >= small_lo; --j) backward_column(j, x);
+          for (int j = small_hi; j >= small_lo; --j) backward_column<W>(j, x);
         });
       small_hi = -1;
     };
@@ -194,7 +223,7 @@ struct HarmonicSolver::Impl {
         continue;
       }
       flush_small(root + 1);
-      tasks.run([this, root, &x] { backward_subtree(root, x); });
+      tasks.run([this, root, &x] { backward_subtree<W>(root, x); });
     }
     flush_small(lo);
     tasks.wait();
@@ -206,23 +235,25 @@ struct HarmonicSolver::Impl {
   // The subtree of `root`, down its chain of only children (and of only large children, the
   // small siblings handed off as one forest), so that recursion happens only where two or
   // more large subtrees branch: at most #columns / kSerialBelow levels deep.
+  template <int W>
   void backward_subtree(int root, std::vector<double>& x) const {
     tbb::task_group side;  // the small siblings along the way
     for (int j = root;;) {
-      backward_column(j, x);
+      backward_column<W>(j, x);
       if (j == first_descendant[j]) break;  // a leaf
       int large = -1, large_count = 0;
       for (int child = j - 1; child >= first_descendant[j]; child = first_descendant[child] - 1)
         if (is_large(child)) large = child, ++large_count;
       if (large_count != 1) {  // all small (one sweep) or several large (in parallel)
-        backward_forest(first_descendant[j], j - 1, x);
+        backward_forest<W>(first_descendant[j], j - 1, x);
         break;
       }
       // One large child: its small siblings (before and after it) run beside it.
-      if (large < j - 1) side.run([this, from = large + 1, to = j - 1, &x] { backward_forest(from, to, x); });
+      if (large < j - 1) side.run([this, from = large + 1, to = j - 1, &x] { backward_forest<W>(from, to, x); });
       if (first_descendant[j] < first_descendant[large])
-        side.run(
-            [this, from = first_descendant[j], to = first_descendant[large] - 1, &x] { backward_forest(from, to, x); });
+        side.run([this, from = first_descendant[j], to = first_descendant[large] - 1, &x] {
+          backward_forest<W>(from, to, x);
+        });
       j = large;
     }
     side.wait();
@@ -436,22 +467,42 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::field_terms(const std::ve
   return t;
 }
 
-// The whole field from its terms: the backward solve of the sources' weights, or CHOLMOD's
-// full solve of r; each component with pairs shifted by its constant, the others 0.
-Eigen::VectorXd HarmonicSolver::Impl::field_from(const FieldTerms& t) const {
-  Eigen::VectorXd field = Eigen::VectorXd::Zero(n);
-  if (std::find(t.has_pair.begin(), t.has_pair.end(), 1) == t.has_pair.end()) return field;
-  if (t.from_sources) {
-    const std::vector<double>& x = backward_from_sources(t.weight);
-    for (int v = 0; v < n; ++v) field[v] = reduced[v] >= 0 ? x[position[reduced[v]]] : 0.0;
-  } else {
-    field = solve(t.r);
+// The whole fields from their terms: one backward solve of the sources' weights for all of
+// them (the terms share their forward solves), or CHOLMOD's full solve of each r; each
+// component with pairs shifted by its constant, the others 0.
+std::vector<Eigen::VectorXd> HarmonicSolver::Impl::fields_from(const std::vector<const FieldTerms*>& terms) const {
+  std::vector<Eigen::VectorXd> fields(terms.size(), Eigen::VectorXd::Zero(n));
+  auto has_any = [](const FieldTerms& t) {
+    return std::find(t.has_pair.begin(), t.has_pair.end(), 1) != t.has_pair.end();
+  };
+  std::vector<const std::vector<double>*> weights;
+  std::vector<std::size_t> backward;  // the terms solved in the shared backward pass
+  for (std::size_t i = 0; i < terms.size(); ++i) {
+    if (!has_any(*terms[i])) continue;
+    if (terms[i]->from_sources) {
+      weights.push_back(&terms[i]->weight);
+      backward.push_back(i);
+    } else {
+      fields[i] = solve(terms[i]->r);
+    }
   }
-  for (int v = 0; v < n; ++v) {
-    const int comp = component[v];
-    field[v] = t.has_pair[comp] ? field[v] + t.constant[comp] : 0.0;
+  if (!weights.empty()) {
+    const std::vector<double>& x = backward_from_sources(weights);
+    const std::size_t width = weights.size();
+    for (std::size_t w = 0; w < width; ++w) {
+      Eigen::VectorXd& field = fields[backward[w]];
+      for (int v = 0; v < n; ++v)
+        field[v] = reduced[v] >= 0 ? x[static_cast<std::size_t>(position[reduced[v]]) * width + w] : 0.0;
+    }
   }
-  return field;
+  for (std::size_t i = 0; i < terms.size(); ++i) {
+    if (!has_any(*terms[i])) continue;
+    for (int v = 0; v < n; ++v) {
+      const int comp = component[v];
+      fields[i][v] = terms[i]->has_pair[comp] ? fields[i][v] + terms[i]->constant[comp] : 0.0;
+    }
+  }
+  return fields;
 }
 
 // The Dirichlet field's terms. Per component with fixed vertices the unknowns are the
@@ -460,7 +511,8 @@ Eigen::VectorXd HarmonicSolver::Impl::field_from(const FieldTerms& t) const {
 // the grounded vertex has x = 0, so u = a there) and, when the grounded vertex is free,
 // sum q = 0: no current leaves through it, so u is harmonic there as well.
 HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::dirichlet_terms(const std::vector<int>& fixed_vertices,
-                                                                       const std::vector<double>& fixed_values) const {
+                                                                       const std::vector<double>& fixed_values,
+                                                                       bool forward_done) const {
   if (fixed_vertices.size() != fixed_values.size())
     throw Error(Status::IndexOutOfRange, "dirichlet_field: not one value per fixed vertex");
   FieldTerms t;
@@ -479,17 +531,21 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::dirichlet_terms(const std
     if (factor_position(v) >= 0) charged.push_back(v);
   }
   const int k = static_cast<int>(charged.size());
-  // K among the charged vertices, row rank[i] for charged[i].
-  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(k, k);
+  // K among the sources (the charged vertices, and with forward_done the other sources in
+  // `block`), row rank[i] for charged[i].
+  Eigen::MatrixXd K;
   std::vector<int> rank(k);
   t.from_sources = factor && postordered;
   if (t.from_sources && k > 0) {
-    std::vector<VertexPair> ones;
-    for (int v : charged) ones.push_back({v, v, 1.0});
-    std::vector<double> unused_r, unused_xb;
-    resistances(ones, unused_r, unused_xb);  // the forward solves, in `block` by source
+    if (!forward_done) {
+      std::vector<VertexPair> ones;
+      for (int v : charged) ones.push_back({v, v, 1.0});
+      std::vector<double> unused_r, unused_xb;
+      resistances(ones, unused_r, unused_xb);  // the forward solves, in `block` by source
+    }
     // K = sum over the paths' nodes of y y^T on the node's range of sources: a run of nodes
     // with one range (the separators high in the tree, below every source) is one product.
+    K = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(sources.size()), static_cast<Eigen::Index>(sources.size()));
     const std::size_t m = union_nodes.size();
     for (std::size_t a = 0; a < m;) {
       std::size_t b = a + 1;
@@ -500,12 +556,16 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::dirichlet_terms(const std
       a = b;
     }
     K = K.selfadjointView<Eigen::Lower>();
-    for (int i = 0; i < k; ++i)
-      rank[i] = static_cast<int>(std::lower_bound(sources.begin(), sources.end(), factor_position(charged[i])) -
-                                 sources.begin());
+    for (int i = 0; i < k; ++i) {
+      const auto at = std::lower_bound(sources.begin(), sources.end(), factor_position(charged[i]));
+      if (at == sources.end() || *at != factor_position(charged[i]))
+        throw Error(Status::NumericalFailure, "dirichlet_field: a fixed vertex has no forward solve");
+      rank[i] = static_cast<int>(at - sources.begin());
+    }
     t.weight.assign(sources.size(), 0.0);
   } else {
     t.from_sources = false;
+    K = Eigen::MatrixXd::Zero(k, k);
     t.r = Eigen::VectorXd::Zero(n);
     for (int i = 0; i < k; ++i) {  // no forward solves to reuse: a full solve per vertex
       Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
@@ -564,6 +624,30 @@ Eigen::VectorXd HarmonicSolver::naive_field(const std::vector<VertexPair>& pairs
   std::vector<double> values;
   naive_constraints(pairs, vertices, values);
   return dirichlet_field(vertices, values);
+}
+
+void HarmonicSolver::averaged_and_naive_field(const std::vector<VertexPair>& pairs, Eigen::VectorXd& averaged,
+                                              Eigen::VectorXd& naive) const {
+  const Impl& s = *impl_;
+  const Impl::FieldTerms averaged_terms = s.field_terms(pairs, {});
+  std::vector<int> vertices;
+  std::vector<double> values;
+  naive_constraints(pairs, vertices, values);
+  // The naive field's fixed vertices are pair vertices, whose forward solves the averaged
+  // field's terms just made (when they come from sources; else each is solved afresh).
+  std::optional<Impl::FieldTerms> naive_terms;
+  try {
+    naive_terms = s.dirichlet_terms(vertices, values, averaged_terms.from_sources);
+  } catch (const Error&) {  // the averaged field is still made
+  }
+  if (!naive_terms) {
+    averaged = s.field_from(averaged_terms);
+    naive.resize(0);
+    return;
+  }
+  std::vector<Eigen::VectorXd> both = s.fields_from({&averaged_terms, &*naive_terms});
+  averaged = std::move(both[0]);
+  naive = std::move(both[1]);
 }
 
 Eigen::VectorXd HarmonicSolver::averaged_field(const std::vector<VertexPair>& pairs) const {

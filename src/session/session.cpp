@@ -172,11 +172,19 @@ CutResult CutSession::cut(const CutRequest& request) {
     throw Error(Status::StrokeMissesMesh, why.str());
   }
 
-  // 3.2 field
+  // 3.2 field. The naive field's candidates compete (CutOptions::naive_candidates): from the
+  // same factor its field comes with the averaged one, sharing their solves; for the
+  // paper's per-pair way it is factored afresh, beside the averaged field's candidates.
+  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive &&
+                          static_cast<int>(result.pairs.size()) <= options_.cut.naive_max_pairs;
+  Eigen::VectorXd other_field;
   t = std::chrono::steady_clock::now();
   switch (request.method) {
     case FieldMethod::Fast:
-      result.field = seg.solver->averaged_field(result.pairs);
+      if (with_naive)
+        seg.solver->averaged_and_naive_field(result.pairs, result.field, other_field);
+      else
+        result.field = seg.solver->averaged_field(result.pairs);
       break;
     case FieldMethod::PerPair:
       result.field = per_pair_field(seg.laplacian, result.pairs);
@@ -193,13 +201,8 @@ CutResult CutSession::cut(const CutRequest& request) {
   std::vector<int> stroke_vertices;
   for (const StrokeSample& s : result.samples)
     if (s.used && s.vertex >= 0) stroke_vertices.push_back(s.vertex);
-  // The naive field's candidates compete (CutOptions::naive_candidates): its field (from the
-  // same factor for the fast method, factored afresh for the paper's per-pair way) and its
-  // candidates are made beside the averaged field's candidates, with their own workspace.
-  Eigen::VectorXd other_field;
+  // The naive field's candidates are made beside the averaged field's, with their own workspace.
   std::vector<IsolineCandidate> other_candidates;
-  const bool with_naive = options_.cut.naive_candidates && request.method != FieldMethod::Naive &&
-                          static_cast<int>(result.pairs.size()) <= options_.cut.naive_max_pairs;
   // Isolated: a thread waiting for the naive task takes no unrelated work (another model's
   // whole cut, in eval).
   tbb::this_task_arena::isolate([&] {
@@ -207,8 +210,8 @@ CutResult CutSession::cut(const CutRequest& request) {
     if (with_naive)
       naive_task.run([&] {
         try {
-          other_field = request.method == FieldMethod::Fast ? seg.solver->naive_field(result.pairs)
-                                                            : naive_field(seg.laplacian, result.pairs);
+          if (request.method == FieldMethod::PerPair) other_field = naive_field(seg.laplacian, result.pairs);
+          if (other_field.size() == 0) return;  // no finite charges: the averaged field alone
           other_candidates = isoline_candidates(mesh_, geometry_, other_field, seg.faces, result.pairs, options_.cut,
                                                 naive_sweep_.get(), stroke_vertices);
         } catch (const Error&) {  // a competitor that fails leaves the averaged field alone
