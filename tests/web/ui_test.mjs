@@ -117,6 +117,9 @@ async function strokeCase(page, c, label) {
     `${shown.toFixed(0)} ms from the request to the cut shown, ${ms} ms with the mouse moves)`);
   check(await page.locator('#pending').isVisible() && /cut in/.test(await page.locator('#pending-info').innerText()),
     `${label}: the cut's time is shown`);
+  const isolineText = await page.locator('#isoline-value').innerText();
+  check(['averaged', 'naive'].includes(s.pending.field) && isolineText.includes(`of the ${s.pending.field} field`),
+    `${label}: the field that made the cut is shown ("${isolineText}")`);
   return { score, moves, camera };
 }
 

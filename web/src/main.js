@@ -249,6 +249,7 @@ window.icutter = {
       turned: state.pending.turned_strokes.slice(),
       flip: state.pending.flip,
       isoline: state.pending.chosen,
+      field: state.pending.field,
       triangles: state.pending.triangles,
       area: state.pending.area,
       segment: state.pending.segment,
