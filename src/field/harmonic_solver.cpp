@@ -410,6 +410,7 @@ struct HarmonicSolver::Impl::FieldTerms {
   Eigen::VectorXd r;           // #V (else)
   std::vector<double> constant;
   std::vector<char> has_pair;
+  bool any_pair() const { return std::find(has_pair.begin(), has_pair.end(), 1) != has_pair.end(); }
 };
 
 HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::field_terms(const std::vector<VertexPair>& pairs,
@@ -472,13 +473,10 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::field_terms(const std::ve
 // component with pairs shifted by its constant, the others 0.
 std::vector<Eigen::VectorXd> HarmonicSolver::Impl::fields_from(const std::vector<const FieldTerms*>& terms) const {
   std::vector<Eigen::VectorXd> fields(terms.size(), Eigen::VectorXd::Zero(n));
-  auto has_any = [](const FieldTerms& t) {
-    return std::find(t.has_pair.begin(), t.has_pair.end(), 1) != t.has_pair.end();
-  };
   std::vector<const std::vector<double>*> weights;
   std::vector<std::size_t> backward;  // the terms solved in the shared backward pass
   for (std::size_t i = 0; i < terms.size(); ++i) {
-    if (!has_any(*terms[i])) continue;
+    if (!terms[i]->any_pair()) continue;
     if (terms[i]->from_sources) {
       weights.push_back(&terms[i]->weight);
       backward.push_back(i);
@@ -496,7 +494,7 @@ std::vector<Eigen::VectorXd> HarmonicSolver::Impl::fields_from(const std::vector
     }
   }
   for (std::size_t i = 0; i < terms.size(); ++i) {
-    if (!has_any(*terms[i])) continue;
+    if (!terms[i]->any_pair()) continue;
     for (int v = 0; v < n; ++v) {
       const int comp = component[v];
       fields[i][v] = terms[i]->has_pair[comp] ? fields[i][v] + terms[i]->constant[comp] : 0.0;
@@ -660,7 +658,7 @@ std::vector<double> HarmonicSolver::averaged_field_at(const std::vector<VertexPa
   const Impl& s = *impl_;
   const Impl::FieldTerms t = s.field_terms(pairs, vertices);
   std::vector<double> values(vertices.size(), 0.0);
-  if (std::find(t.has_pair.begin(), t.has_pair.end(), 1) == t.has_pair.end()) return values;
+  if (!t.any_pair()) return values;
   if (!t.from_sources) {  // no forward solves to read: the whole field, from the same terms
     const Eigen::VectorXd field = s.field_from(t);
     for (std::size_t q = 0; q < vertices.size(); ++q) values[q] = field[vertices[q]];
