@@ -285,6 +285,20 @@ TEST(Render, SphereInTheMiddleBackgroundInTheCornerPngRoundTrip) {
   EXPECT_EQ(pixels, image.rgb);
 }
 
+// A near clipping depth leaves out the triangles in front of it: the sphere's front half
+// goes, and its back half shows from the inside.
+TEST(Render, TrianglesNearerThanTheNearDepthAreLeftOut) {
+  const Mesh mesh = icosphere(1, 2);
+  const Camera camera = Camera::look_at(64, 48, {0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 40);
+  const std::vector<Rgb> red(mesh.face_count(), Rgb{200, 0, 0});
+  EXPECT_NEAR(render_mesh(mesh, camera, red).depth[24 * 64 + 32], 4, 0.05);
+  const Image clipped = render_mesh(mesh, camera, red, {255, 255, 255}, 5);
+  EXPECT_NEAR(clipped.depth[24 * 64 + 32], 6, 0.05);  // the back, 6 from the eye
+  EXPECT_EQ(clipped.at(32, 24)[1], 0);
+  const Image all_gone = render_mesh(mesh, camera, red, {255, 255, 255}, 7);
+  EXPECT_EQ(all_gone.at(32, 24), (Rgb{255, 255, 255}));
+}
+
 TEST(Diagnose, SeenIouCountsOnlyTheTrianglesTheCameraSees) {
   CutSession session(icosphere(1, 3));
   const Mesh& mesh = session.mesh();

@@ -25,9 +25,11 @@ struct Image {
 };
 
 // The mesh from the camera's view, one colour per triangle (#F), shaded by the angle to
-// the view direction (a headlight); triangles behind the camera are left out.
+// the view direction (a headlight); triangles behind the camera are left out, and so are
+// those with a corner nearer than near_depth along the view axis (a near clipping plane:
+// a view of a small part from behind the body would otherwise show the body's inside).
 Image render_mesh(const Mesh& mesh, const Camera& camera, const std::vector<Rgb>& face_colors,
-                  Rgb background = {255, 255, 255});
+                  Rgb background = {255, 255, 255}, double near_depth = 0);
 
 // A polyline in pixels, `width` pixels wide, over everything.
 void draw_polyline(Image& image, const std::vector<Eigen::Vector2d>& points, Rgb colour, double width);

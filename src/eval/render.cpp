@@ -69,7 +69,8 @@ void disc(Image& image, const Eigen::Vector2d& centre, double radius, Rgb colour
 
 }  // namespace
 
-Image render_mesh(const Mesh& mesh, const Camera& camera, const std::vector<Rgb>& face_colors, Rgb background) {
+Image render_mesh(const Mesh& mesh, const Camera& camera, const std::vector<Rgb>& face_colors, Rgb background,
+                  double near_depth) {
   Image image(camera.width(), camera.height(), background);
   const Eigen::Vector3d eye = eye_of(camera);
   std::vector<Projected> p(mesh.vertex_count());
@@ -77,6 +78,7 @@ Image render_mesh(const Mesh& mesh, const Camera& camera, const std::vector<Rgb>
   for (int f = 0; f < mesh.face_count(); ++f) {
     const Projected &a = p[mesh.F(f, 0)], &b = p[mesh.F(f, 1)], &c = p[mesh.F(f, 2)];
     if (!a.visible || !b.visible || !c.visible) continue;
+    if (std::min({a.depth, b.depth, c.depth}) < near_depth) continue;
     const double area = edge(a.pixel, b.pixel, c.pixel);
     if (std::abs(area) < 1e-12) continue;
     const Eigen::Vector3d va = mesh.V.row(mesh.F(f, 0)), vb = mesh.V.row(mesh.F(f, 1)), vc = mesh.V.row(mesh.F(f, 2));

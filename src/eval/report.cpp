@@ -96,9 +96,9 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   if (!lo_part.allFinite() || !hi_part.allFinite()) lo_part = lo, hi_part = hi;
   const Eigen::Vector3d part_centre = (lo_part + hi_part) / 2;
   const double part_radius = std::max((hi_part - lo_part).norm() / 2, 1e-9 * radius);
+  const double behind_distance = 1.3 * part_radius / std::tan(fov * M_PI / 360);
   const Camera behind = Camera::look_at(
-      user.width(), user.height(),
-      part_centre - (eye - centre).normalized() * 1.3 * part_radius / std::tan(fov * M_PI / 360), part_centre, up, fov);
+      user.width(), user.height(), part_centre - (eye - centre).normalized() * behind_distance, part_centre, up, fov);
   const EdgeTopology& topology = session.geometry().topology;
   std::vector<int> in_part(topology.edges.rows(), 0), outside(topology.edges.rows(), 0);
   for (int t = 0; t < mesh.face_count(); ++t)
@@ -125,7 +125,8 @@ std::string render_example(const StrokeCase& c, const EvalMethod& method, const 
   }
   draw_segments(far, overview, cut, {20, 20, 20}, 2, tolerance);
   draw_segments(far, overview, stroke3d, {150, 40, 200}, 3, tolerance);
-  Image back = render_mesh(mesh, behind, colours);
+  // Whatever lies between that camera and the parts (the body behind a fin) is clipped away.
+  Image back = render_mesh(mesh, behind, colours, {255, 255, 255}, behind_distance - part_radius);
   draw_segments(back, behind, cut, {20, 20, 20}, 2, tolerance);
   draw_segments(back, behind, stroke3d, {150, 40, 200}, 3, tolerance);
   // Third: the field in the user's view, blue (0) to white to red (1), darker on every
