@@ -470,35 +470,37 @@ HarmonicSolver::Impl::FieldTerms HarmonicSolver::Impl::field_terms(const std::ve
 
 // The whole fields from their terms: one backward solve of the sources' weights for all of
 // them (the terms share their forward solves), or CHOLMOD's full solve of each r; each
-// component with pairs shifted by its constant, the others 0.
+// component with pairs shifted by its constant, the others 0 (one pass per field).
 std::vector<Eigen::VectorXd> HarmonicSolver::Impl::fields_from(const std::vector<const FieldTerms*>& terms) const {
-  std::vector<Eigen::VectorXd> fields(terms.size(), Eigen::VectorXd::Zero(n));
+  std::vector<Eigen::VectorXd> fields(terms.size());
+  auto shifted = [&](std::size_t i, auto&& solved) {
+    const FieldTerms& t = *terms[i];
+    fields[i].resize(n);
+    for (int v = 0; v < n; ++v) {
+      const int comp = component[v];
+      fields[i][v] = t.has_pair[comp] ? solved(v) + t.constant[comp] : 0.0;
+    }
+  };
   std::vector<const std::vector<double>*> weights;
   std::vector<std::size_t> backward;  // the terms solved in the shared backward pass
   for (std::size_t i = 0; i < terms.size(); ++i) {
-    if (!terms[i]->any_pair()) continue;
-    if (terms[i]->from_sources) {
+    if (!terms[i]->any_pair()) {
+      fields[i] = Eigen::VectorXd::Zero(n);
+    } else if (terms[i]->from_sources) {
       weights.push_back(&terms[i]->weight);
       backward.push_back(i);
     } else {
-      fields[i] = solve(terms[i]->r);
+      const Eigen::VectorXd solved = solve(terms[i]->r);
+      shifted(i, [&](int v) { return solved[v]; });
     }
   }
   if (!weights.empty()) {
     const std::vector<double>& x = backward_from_sources(weights);
     const std::size_t width = weights.size();
-    for (std::size_t w = 0; w < width; ++w) {
-      Eigen::VectorXd& field = fields[backward[w]];
-      for (int v = 0; v < n; ++v)
-        field[v] = reduced[v] >= 0 ? x[static_cast<std::size_t>(position[reduced[v]]) * width + w] : 0.0;
-    }
-  }
-  for (std::size_t i = 0; i < terms.size(); ++i) {
-    if (!terms[i]->any_pair()) continue;
-    for (int v = 0; v < n; ++v) {
-      const int comp = component[v];
-      fields[i][v] = terms[i]->has_pair[comp] ? fields[i][v] + terms[i]->constant[comp] : 0.0;
-    }
+    for (std::size_t w = 0; w < width; ++w)
+      shifted(backward[w], [&](int v) {
+        return reduced[v] >= 0 ? x[static_cast<std::size_t>(position[reduced[v]]) * width + w] : 0.0;
+      });
   }
   return fields;
 }
