@@ -49,10 +49,11 @@ export class Panel {
       slider.max = String(p.isolines.length);
       slider.value = String(p.chosen);
       const valid = p.isolines.filter((c) => c.valid).length;
+      const naive = p.field === 'naive';
       $('isoline-value').textContent =
-        `${p.chosen} of ${p.isolines.length} (${valid} usable) of the ${p.field === 'naive' ? 'naive' : 'averaged'} field` +
+        `${p.chosen} of ${p.isolines.length} (${valid} usable) of the ${naive ? 'naive' : 'averaged'} field` +
         (p.refined ? ', moved onto the creases' : '');
-      $('isoline-value').title = p.field === 'naive'
+      $('isoline-value').title = naive
         ? 'the naive field (every T_f fixed to 1, every T_b to 0) scored clearly higher than the averaged field here'
         : 'the averaged field of the stroke\'s pairs (the paper\'s)';
     }
