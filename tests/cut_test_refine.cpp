@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "icutter/cut.h"
 #include "icutter/isoline.h"
@@ -125,6 +126,64 @@ TEST(Refine, TiesKeepTheFirstCutOnAFlatSheetAndFlipAlike) {
   std::vector<char> rest(s.part.size());
   for (std::size_t f = 0; f < rest.size(); ++f) rest[f] = !s.part[f];
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, rest, 0.35, 0.75, RefineCosts{}), rest);
+}
+
+// Counts the faces of `inner` that `outer` lacks and the faces `outer` has beyond `inner`.
+std::pair<int, int> lost_and_gained(const std::vector<char>& inner, const std::vector<char>& outer) {
+  int lost = 0, gained = 0;
+  for (std::size_t f = 0; f < inner.size(); ++f) lost += inner[f] && !outer[f], gained += !inner[f] && outer[f];
+  return {lost, gained};
+}
+
+TEST(Refine, ABalloonKeepsATaperingPartFromShrinkingToItsTip) {
+  // A cone (z from -1 to 1, radius 1.4 at the bottom to 0.6 at the top) whose part is its
+  // narrow end above z = 0, the band z in (-0.3, 0.3): with no crease the shortest loop,
+  // at the band's narrow end, wins, and the part shrinks. Moving the cut down by s on this
+  // cone lengthens it by 2 pi 0.4 s and gains balloon 2 pi r s of area: a balloon over 0.4
+  // per unit of area holds it (here it goes to the band's wide end), 0.05 does not.
+  Mesh cone = cylinder(1.0, 2.0, 32, 21, false);
+  for (int v = 0; v < cone.vertex_count(); ++v) {
+    const double r = 1 - 0.4 * cone.V(v, 2);
+    cone.V(v, 0) *= r, cone.V(v, 1) *= r;
+  }
+  const MeshGeometry geometry = compute_geometry(cone);
+  const Eigen::VectorXd field = (cone.V.col(2).array() + 1) / 2;
+  const std::vector<char> all(cone.face_count(), 1);
+  std::vector<char> part(cone.face_count(), 0);
+  for (int f = 0; f < cone.face_count(); ++f)
+    part[f] = cone.V(cone.F(f, 0), 2) + cone.V(cone.F(f, 1), 2) + cone.V(cone.F(f, 2), 2) > 0;
+  RefineCosts costs;
+  const std::vector<char> shrunk = refine_part(cone, geometry, field, all, part, 0.35, 0.65, costs);
+  const auto [shrunk_lost, shrunk_gained] = lost_and_gained(part, shrunk);
+  EXPECT_GT(shrunk_lost, 0);
+  EXPECT_EQ(shrunk_gained, 0);
+  costs.balloon = 0.05;
+  EXPECT_EQ(refine_part(cone, geometry, field, all, part, 0.35, 0.65, costs), shrunk);
+  costs.balloon = 1;
+  const std::vector<char> held = refine_part(cone, geometry, field, all, part, 0.35, 0.65, costs);
+  const auto [held_lost, held_gained] = lost_and_gained(part, held);
+  EXPECT_EQ(held_lost, 0);
+  EXPECT_GT(held_gained, 0);
+  // Not finite or negative: no balloon.
+  for (const double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    costs.balloon = bad;
+    EXPECT_EQ(refine_part(cone, geometry, field, all, part, 0.35, 0.65, costs), shrunk) << bad;
+  }
+}
+
+TEST(Refine, ASmallBalloonLeavesTheValleyTheCut) {
+  // The default's balloon (0.05 per pair distance; the pair distance is about the band here)
+  // moves the cut on a flat sheet but not off a crease.
+  Sheet valley([](double x, double) { return 0.5 * std::abs(x - 0.3); });
+  RefineCosts costs;
+  costs.balloon = 0.05;
+  EXPECT_EQ(refine_part(valley.mesh, valley.geometry, valley.field, valley.all, valley.part, 0.4, 0.8, costs),
+            valley.right_of(0.3));
+  Sheet flat(nullptr);
+  const auto [lost, gained] = lost_and_gained(
+      flat.part, refine_part(flat.mesh, flat.geometry, flat.field, flat.all, flat.part, 0.35, 0.75, costs));
+  EXPECT_EQ(lost, 0);
+  EXPECT_GT(gained, 0);
 }
 
 // Regression (review of stop 11): on a closed mesh wound inward the valley looked convex

@@ -109,6 +109,11 @@ struct CutOptions {
   // the same distance): RefineCosts::plane_pull, plane_radius. 0: no such pull. [choice]
   double refine_plane_pull = 0.3;
   double refine_plane_radius = 1;
+  // A balloon force on the part (RefineCosts::balloon = this / the same distance): a minimum
+  // cut is biased to the shortest loop, which on a part that tapers away from the body lies
+  // toward its tip, and the cuts' misses were mostly too small (README "Cut quality", stop
+  // 22: +35, +25, +26 strokes on three seeds). 0: no balloon. [choice]
+  double refine_balloon = 0.05;
   // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
   // their vertices lie closer than this x the same distance (a jump over a gap or a
   // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
@@ -203,6 +208,11 @@ struct RefineCosts {
   Eigen::Vector3d plane_point = Eigen::Vector3d::Zero(), plane_normal = Eigen::Vector3d::Zero();
   double plane_radius = 0;
   double plane_pull = 0;  // in [0, 1]
+  // A free face left on the rest's side costs balloon x its area (per unit of area, in cost
+  // per length: a cut that moves a distance s toward the rest on a tube of circumference c
+  // gains balloon c s), so that the part does not shrink toward a shorter cut for nothing.
+  // 0 (or negative, or not finite): none.
+  double balloon = 0;
 };
 
 // The plane of the drawn cut, for RefineCosts: through the stroke lines' centroid, holding
@@ -219,7 +229,8 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
 // segment faces whose mean field value lies in (lo, hi) and that are reached through such
 // faces from the part's boundary; the other faces keep their side. Cutting across an edge
 // costs its length / (1 + (d / mean d)^crease_power) (RefineCosts, the mean over the band's
-// edges), so the cut runs along creases and stays short. Returns `part` unchanged when the band holds no
+// edges), so the cut runs along creases and stays short; RefineCosts::balloon keeps it from
+// shrinking the part toward a shorter loop for nothing. Returns `part` unchanged when the band holds no
 // face on the cut or every face of one side. near_cut (optional): faces that hold every
 // face on the first cut (e.g. those its isoline crosses), so that no O(#F) scan looks for
 // them. moved_faces (optional): the faces that were free to move. O(#F) memory (a map per

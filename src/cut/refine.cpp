@@ -305,6 +305,9 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
     else
       arcs.add_pair(node[l.f], sink, capacity, 0);
   }
+  // The balloon: leaving a free face on the rest's side cuts its arc from the source.
+  if (const double balloon = costs.balloon; balloon > 0 && std::isfinite(balloon))
+    for (int i = 0; i < n; ++i) arcs.add_pair(source, i, balloon * geometry.face_area[free_faces[i]], 0);
   FlowGraph g = arcs.build();
   boost::boykov_kolmogorov_max_flow(g, boost::get(&ArcData::capacity, g), boost::get(&ArcData::residual, g),
                                     boost::get(&ArcData::reverse, g), boost::get(&NodeData::predecessor, g),

@@ -117,6 +117,8 @@ const MethodTable& methods() {
       x.cut.coverage_power = 0;
       x.cut.refine_plane_pull = 0;
     });
+    add("refine-no-balloon", "[choice] no balloon force on the part in the refined cut (stop 21's)",
+        [](EvalMethod& x) { x.cut.refine_balloon = 0; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",

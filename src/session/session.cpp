@@ -330,6 +330,7 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
   costs.stroke_radius = options.refine_stroke_radius * pair_distance;
   costs.max_distance = options.refine_reach * pair_distance;
   costs.far_distance = options.refine_far_reach * pair_distance;
+  if (pair_distance > 0) costs.balloon = options.refine_balloon / pair_distance;
   if (options.refine_plane_pull > 0 &&
       stroke_plane(mesh_, costs.stroke_lines, result.pairs, costs.plane_point, costs.plane_normal)) {
     costs.plane_pull = options.refine_plane_pull;
