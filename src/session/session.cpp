@@ -344,9 +344,17 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
         for (int j = geometry_.topology.edge_face_start[p.edge]; j < geometry_.topology.edge_face_start[p.edge + 1];
              ++j)
           near_cut.push_back(geometry_.topology.edge_faces[j]);
+  // The balloon pushes toward the part the side rule chose: a flipped cut is refined as the
+  // unflipped one and then flipped, so that a flip takes exactly the other side.
+  auto other_side = [&](std::vector<char>& faces) {
+    for (int f = 0; f < nf; ++f) faces[f] = seg.faces[f] && !faces[f];
+  };
+  std::vector<char> unflipped = part;
+  if (result.flipped) other_side(unflipped);
   std::vector<int> moved;
-  std::vector<char> refined = refine_part(mesh_, geometry_, result.field, seg.faces, part, chosen.value - reach,
+  std::vector<char> refined = refine_part(mesh_, geometry_, result.field, seg.faces, unflipped, chosen.value - reach,
                                           chosen.value + reach, costs, &near_cut, &moved);
+  if (result.flipped) other_side(refined);
   if (refined == part) return;
   result.refined = true;
   result.part_triangles.clear();
