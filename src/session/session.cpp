@@ -349,11 +349,11 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
   auto other_side = [&](std::vector<char>& faces) {
     for (int f = 0; f < nf; ++f) faces[f] = seg.faces[f] && !faces[f];
   };
-  std::vector<char> unflipped = part;
-  if (result.flipped) other_side(unflipped);
+  std::vector<char> unflipped;  // made only for a flipped cut: no copy of #F on every stroke
+  if (result.flipped) unflipped = part, other_side(unflipped);
   std::vector<int> moved;
-  std::vector<char> refined = refine_part(mesh_, geometry_, result.field, seg.faces, unflipped, chosen.value - reach,
-                                          chosen.value + reach, costs, &near_cut, &moved);
+  std::vector<char> refined = refine_part(mesh_, geometry_, result.field, seg.faces, result.flipped ? unflipped : part,
+                                          chosen.value - reach, chosen.value + reach, costs, &near_cut, &moved);
   if (result.flipped) other_side(refined);
   if (refined == part) return;
   result.refined = true;
