@@ -186,6 +186,33 @@ TEST(Refine, ASmallBalloonLeavesTheValleyTheCut) {
   EXPECT_GT(gained, 0);
 }
 
+TEST(Refine, TheCutsCostPerLengthIsOneOnAFlatSheetAndLessAlongACrease) {
+  // The valley at x = 0.3 runs across the 2-wide sheet: the refined cut is that line, at a
+  // crease's discount. On the flat sheet with no stroke every edge costs its length (up to
+  // the tie bias's 1%).
+  Sheet valley([](double x, double) { return 0.5 * std::abs(x - 0.3); });
+  RefinedCutCost crease;
+  EXPECT_EQ(refine_part(valley.mesh, valley.geometry, valley.field, valley.all, valley.part, 0.4, 0.8, RefineCosts{},
+                        nullptr, nullptr, &crease),
+            valley.right_of(0.3));
+  EXPECT_NEAR(crease.length, 2.0, 0.02);
+  EXPECT_LT(crease.mean(), 0.6);
+  EXPECT_GT(crease.mean(), 0.0);
+  Sheet flat(nullptr);
+  RefinedCutCost plain;
+  refine_part(flat.mesh, flat.geometry, flat.field, flat.all, flat.part, 0.35, 0.75, RefineCosts{}, nullptr, nullptr,
+              &plain);
+  EXPECT_GE(plain.length, 2.0 - 1e-9);
+  EXPECT_NEAR(plain.mean(), 1.0, 0.01);
+  // A band with no face on the cut leaves the part as it is, and the cost at none.
+  RefinedCutCost none{5, 5};
+  EXPECT_EQ(refine_part(flat.mesh, flat.geometry, flat.field, flat.all, flat.part, 0.9, 0.95, RefineCosts{}, nullptr,
+                        nullptr, &none),
+            flat.part);
+  EXPECT_EQ(none.length, 0.0);
+  EXPECT_EQ(none.mean(), 1.0);
+}
+
 // Regression (review of stop 11): on a closed mesh wound inward the valley looked convex
 // (the geometry turns the vertex normals outward; the triangles' own normals did not).
 TEST(Refine, InvertedWindingStillFindsTheGroove) {

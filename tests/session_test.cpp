@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <set>
 #include <type_traits>
@@ -242,7 +243,8 @@ TEST_F(DemoTest, TheNaiveFieldsCandidatesCompeteAndTheBetterScoreIsCut) {
         for (Eigen::Vector2d& p : stroke) p.y() += shift;
       const CutResult a = with.cut(request), b = alone.cut(request);
       ++cuts;
-      const double best = a.candidates[a.chosen - 1].score, alone_best = b.candidates[b.chosen - 1].score;
+      const double best = a.candidates[choose_isoline(a.candidates) - 1].score,
+                   alone_best = b.candidates[choose_isoline(b.candidates) - 1].score;
       EXPECT_GE(best, alone_best) << "cut " << c << " shift " << shift;
       if (a.field_used == FieldMethod::Fast) {
         EXPECT_EQ(a.chosen, b.chosen);
@@ -268,6 +270,53 @@ TEST_F(DemoTest, TheNaiveFieldsCandidatesCompeteAndTheBetterScoreIsCut) {
     EXPECT_EQ(a.field_used, FieldMethod::Fast);
     EXPECT_EQ(a.part_triangles, b.part_triangles);
   }
+}
+
+// CutOptions::rerank_count: of the best candidates by score, the one whose refined cut
+// runs most along creases and the stroke (score x mean cost^-power) is cut, exactly as that
+// isoline asked for by hand would be.
+TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
+  CutSession session(demo_->mesh);
+  const CutOptions& options = session.options().cut;
+  SessionOptions one_options;
+  one_options.cut.rerank_count = 1;
+  CutSession one(demo_->mesh, one_options);
+  int moved = 0;
+  for (const double shift : {0.0, 8.0})
+    for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
+      CutRequest request = to_request(demo_->cuts.cuts[c]);
+      for (Stroke& stroke : request.strokes)
+        for (Eigen::Vector2d& p : stroke) p.y() += shift;
+      const CutResult result = session.cut(request);
+      std::vector<int> top;
+      for (const IsolineCandidate& candidate : result.candidates)
+        if (candidate.valid) top.push_back(candidate.index);
+      std::stable_sort(top.begin(), top.end(),
+                       [&](int a, int b) { return result.candidates[a - 1].score > result.candidates[b - 1].score; });
+      top.resize(std::min<std::size_t>(top.size(), options.rerank_count));
+      ASSERT_GE(top.size(), 2u);
+      int best = 0;
+      double best_merit = -1;
+      for (int index : top) {
+        CutRequest forced = request;
+        forced.isoline = index;
+        const CutResult r = session.cut(forced);
+        EXPECT_GT(r.cut_mean_cost, 0.0);
+        EXPECT_LE(r.cut_mean_cost, 1.01);
+        const double merit = r.candidates[index - 1].score * std::pow(r.cut_mean_cost, -options.rerank_power);
+        if (merit > best_merit) best = index, best_merit = merit;
+        if (index == result.chosen) {
+          EXPECT_EQ(r.part_triangles, result.part_triangles) << "cut " << c;
+          EXPECT_EQ(r.cut_mean_cost, result.cut_mean_cost);
+        }
+      }
+      EXPECT_EQ(result.chosen, best) << "cut " << c << " shift " << shift;
+      // One candidate: the best score is cut.
+      const CutResult alone = one.cut(request);
+      EXPECT_EQ(alone.chosen, top[0]);
+      moved += result.chosen != top[0];
+    }
+  std::printf("the rerank moved %d of %zu cuts off the best score\n", moved, 2 * demo_->cuts.cuts.size());
 }
 
 TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {

@@ -2,6 +2,7 @@
 // concaveness, the choice, and the part it cuts out.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "icutter/field.h"
@@ -119,6 +120,15 @@ struct CutOptions {
   // silhouette starts a new line). 0: the used samples' vertices as lone points (stop 11's
   // pull, weak between samples a pull radius or more apart). [choice]
   double refine_stroke_gap = 0.5;
+  // Ours: the rerank_count best candidates by score are each cut and refined, and the one
+  // with the largest score x (its refined cut's mean cost per length, RefinedCutCost)^-
+  // rerank_power makes the cut. The isoline score sees the isoline; the refined cut's cost
+  // sees where the cut would really run: along creases and the stroke it is cheaper, so a
+  // candidate whose band holds a crease near the stroke wins over one that only scores a
+  // little higher (README "Cut quality", stop 23). 1 (or refine_band 0): the best score
+  // alone, one refine per stroke. [choice]
+  int rerank_count = 4;
+  double rerank_power = 3;
 };
 
 struct IsolineCandidate {
@@ -224,6 +234,16 @@ struct RefineCosts {
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
                   const std::vector<VertexPair>& pairs, Eigen::Vector3d& point, Eigen::Vector3d& normal);
 
+// What a refined cut costs: the sum of RefineCosts' cost over the mesh edges it runs along
+// between faces of the band (and from them to fixed faces), and their length (both with
+// the tie bias: up to 1% longer toward the band's ends).
+struct RefinedCutCost {
+  double cost = 0, length = 0;
+  // Cost per length: 1 for a cut on plain faces away from the stroke, less along creases
+  // and the stroke; 1 when the cut has no length (nothing was refined).
+  double mean() const { return length > 0 ? std::max(cost / length, 1e-9) : 1.0; }
+};
+
 // The part (#F mask over the segment's faces) moved to the cheapest cut nearby: a minimum
 // cut of the triangles' dual graph (Boykov-Kolmogorov max-flow, Boost.Graph) over the
 // segment faces whose mean field value lies in (lo, hi) and that are reached through such
@@ -233,12 +253,13 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
 // shrinking the part toward a shorter loop for nothing. Returns `part` unchanged when the band holds no
 // face on the cut or every face of one side. near_cut (optional): faces that hold every
 // face on the first cut (e.g. those its isoline crosses), so that no O(#F) scan looks for
-// them. moved_faces (optional): the faces that were free to move. O(#F) memory (a map per
-// face); max-flow time on the band.
+// them. moved_faces (optional): the faces that were free to move. cut_cost (optional): the
+// returned cut's cost (zero when `part` comes back unchanged for want of a band).
+// O(#F) memory (a map per face); max-flow time on the band.
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut = nullptr,
-                              std::vector<int>* moved_faces = nullptr);
+                              std::vector<int>* moved_faces = nullptr, RefinedCutCost* cut_cost = nullptr);
 
 // The cut between the part's faces and the rest of the segment (#F masks) along mesh
 // edges: closed loops, and open lines that end at the mesh's border or a non-manifold

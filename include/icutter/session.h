@@ -67,6 +67,7 @@ struct CutResult {
   // is then part_triangles whole. false: the cut is the chosen isoline.
   bool refined = false;
   std::vector<Polyline> cut;  // the cut's lines: the isoline's loops, or the refined mesh-edge lines
+  double cut_mean_cost = 1;   // refined: the cut's RefinedCutCost::mean() (CutOptions::rerank_count)
   double part_area = 0;
   double segment_area = 0;
   CutTimings timings;
@@ -123,6 +124,10 @@ class CutSession {
   // and its refined cut. Throws NoUsableIsoline when no candidate splits the segment or the
   // part holds no whole triangle (or all of them).
   void cut_part(CutResult& result, const CutRequest& request, const Segment& seg,
+                const std::vector<int>& stroke_vertices, std::chrono::steady_clock::time_point isolines_start) const;
+  // cut_part for the request's isoline, or else for each of CutOptions::rerank_count best
+  // candidates by score (in parallel, each on its own copy of result), keeping the best.
+  void cut_best(CutResult& result, const CutRequest& request, const Segment& seg,
                 const std::vector<int>& stroke_vertices, std::chrono::steady_clock::time_point isolines_start) const;
   // CutOptions::refine_band; stroke_vertices: the used samples' vertices (T_i).
   void refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const;

@@ -158,7 +158,8 @@ Eigen::Vector3d face_normal(const Mesh& mesh, const MeshGeometry& geometry, int 
 std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
-                              std::vector<int>* moved_faces, bool far, bool* pressed) {
+                              std::vector<int>* moved_faces, bool far, bool* pressed, RefinedCutCost* cut_cost) {
+  if (cut_cost) *cut_cost = {};
   const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
   const bool has_plane = costs.plane_normal.allFinite() && std::abs(costs.plane_normal.norm() - 1) < 1e-6 &&
                          costs.plane_point.allFinite() && costs.plane_radius > 0;
@@ -294,10 +295,12 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
 
   const int source = n, sink = n + 1;  // source: the part's side
   FlowArcs arcs(n + 2);
-  for (const Link& l : links) {
+  std::vector<double> link_cost(links.size());
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const Link& l = links[k];
     const double crease = d_mean > 0 && l.d > 0 ? std::pow(l.d / d_mean, costs.crease_power) : 0;
     const double discount = std::max(stroke_pull * l.near, plane_pull * (1 - l.near) * l.plane);
-    const double capacity = (1 - discount) * l.length / (1 + crease);
+    const double capacity = link_cost[k] = (1 - discount) * l.length / (1 + crease);
     if (l.g >= 0)
       arcs.add_pair(node[l.f], node[l.g], capacity, capacity);
     else if (l.g == -1)
@@ -316,6 +319,13 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   std::vector<char> refined = part;
   for (int i = 0; i < n; ++i)  // black: in the source's tree
     if (touches[find(i)] == 3) refined[free_faces[i]] = g[i].color == boost::black_color;
+  if (cut_cost) {
+    for (std::size_t k = 0; k < links.size(); ++k) {
+      const Link& l = links[k];
+      if (refined[l.f] != (l.g >= 0 ? refined[l.g] : l.g == -1))
+        cut_cost->cost += link_cost[k], cut_cost->length += l.length;
+    }
+  }
   if (pressed)
     for (const Link& l : links)
       if (l.wall && refined[l.f] != (l.g == -1) && part[l.f] == (l.g == -1)) *pressed = true;  // moved to it
@@ -360,13 +370,14 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
-                              std::vector<int>* moved_faces) {
+                              std::vector<int>* moved_faces, RefinedCutCost* cut_cost) {
   const bool two_passes = costs.max_distance > 0 && costs.far_distance > costs.max_distance;
   bool pressed = false;
   std::vector<char> refined = refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut,
-                                          moved_faces, false, two_passes ? &pressed : nullptr);
+                                          moved_faces, false, two_passes ? &pressed : nullptr, cut_cost);
   if (!pressed) return refined;
-  return refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut, moved_faces, true, nullptr);
+  return refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut, moved_faces, true, nullptr,
+                     cut_cost);
 }
 
 std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,

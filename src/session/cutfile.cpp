@@ -229,6 +229,8 @@ json cut_result_json(const CutSession& session, const CutResult& result, int lab
           {"chosen_value", result.candidates.at(result.chosen - 1).value},
           {"cut", polylines},
           {"refined", result.refined},
+          // The refined cut's cost per length (CutOptions::rerank_count chose by it).
+          {"cut_mean_cost", result.cut_mean_cost},
           {"timings_ms",
            {{"factor", result.timings.factor},
             {"sampling", result.timings.sampling},

@@ -1,10 +1,12 @@
 #include "icutter/session.h"
 
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <future>
 #include <map>
 #include <sstream>
@@ -241,16 +243,54 @@ CutResult CutSession::cut(const CutRequest& request) {
     }
   }
   try {
-    cut_part(result, request, seg, stroke_vertices, t);
+    cut_best(result, request, seg, stroke_vertices, t);
   } catch (const Error& e) {
     if (e.status() != Status::NoUsableIsoline || choose_isoline(other_candidates) == 0) throw;
     result.field = std::move(other_field);
     result.candidates = std::move(other_candidates);
     result.field_used = other_method;
-    cut_part(result, request, seg, stroke_vertices, t);
+    cut_best(result, request, seg, stroke_vertices, t);
   }
   result.timings.total = ms_since(start) - result.timings.factor;
   return result;
+}
+
+void CutSession::cut_best(CutResult& result, const CutRequest& request, const Segment& seg,
+                          const std::vector<int>& stroke_vertices,
+                          std::chrono::steady_clock::time_point isolines_start) const {
+  const CutOptions& options = options_.cut;
+  std::vector<int> top;  // the valid candidates, best score first
+  for (const IsolineCandidate& c : result.candidates)
+    if (c.valid) top.push_back(c.index);
+  const auto score = [&](int index) { return result.candidates[index - 1].score; };
+  std::stable_sort(top.begin(), top.end(), [&](int a, int b) { return score(a) > score(b); });
+  top.resize(std::min<std::size_t>(top.size(), std::max(options.rerank_count, 0)));
+  if (request.isoline != 0 || options.refine_band <= 0 || top.size() < 2) {
+    cut_part(result, request, seg, stroke_vertices, isolines_start);
+    return;
+  }
+  const auto trials_start = std::chrono::steady_clock::now();
+  std::vector<CutResult> trials(top.size(), result);
+  std::vector<double> merit(top.size(), -1);
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(std::size_t(0), top.size(), [&](std::size_t i) {
+      CutRequest forced = request;
+      forced.isoline = top[i];
+      try {
+        cut_part(trials[i], forced, seg, stroke_vertices, isolines_start);
+        merit[i] = score(top[i]) * std::pow(trials[i].cut_mean_cost, -options.rerank_power);
+      } catch (const Error& e) {
+        if (e.status() != Status::NoUsableIsoline) throw;  // that candidate leaves no whole triangle
+      }
+    });
+  });
+  const std::size_t best = std::max_element(merit.begin(), merit.end()) - merit.begin();
+  if (merit[best] < 0) {  // none cuts: the best score's own error
+    cut_part(result, request, seg, stroke_vertices, isolines_start);
+    return;
+  }
+  result = std::move(trials[best]);
+  result.timings.refine = ms_since(trials_start);  // every trial's refine, in parallel
 }
 
 void CutSession::cut_part(CutResult& result, const CutRequest& request, const Segment& seg,
@@ -352,8 +392,11 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
   std::vector<char> unflipped;  // made only for a flipped cut: no copy of #F on every stroke
   if (result.flipped) unflipped = part, other_side(unflipped);
   std::vector<int> moved;
-  std::vector<char> refined = refine_part(mesh_, geometry_, result.field, seg.faces, result.flipped ? unflipped : part,
-                                          chosen.value - reach, chosen.value + reach, costs, &near_cut, &moved);
+  RefinedCutCost cut_cost;
+  std::vector<char> refined =
+      refine_part(mesh_, geometry_, result.field, seg.faces, result.flipped ? unflipped : part, chosen.value - reach,
+                  chosen.value + reach, costs, &near_cut, &moved, &cut_cost);
+  result.cut_mean_cost = cut_cost.mean();
   if (result.flipped) other_side(refined);
   if (refined == part) return;
   result.refined = true;
