@@ -317,6 +317,7 @@ TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
       moved += result.chosen != top[0];
     }
   std::printf("the rerank moved %d of %zu cuts off the best score\n", moved, 2 * demo_->cuts.cuts.size());
+  EXPECT_GT(moved, 0);  // measured: 10 of 16
 }
 
 TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {
@@ -325,8 +326,14 @@ TEST_F(DemoTest, FlipTakesTheOtherSideAndIsolineOverrideIsHonoured) {
   CutResult normal = session.cut(request);
   request.flip = true;
   CutResult flipped = session.cut(request);
-  EXPECT_EQ(normal.part_triangles.size() + flipped.part_triangles.size(),
-            static_cast<std::size_t>(session.mesh().face_count()));
+  // The same candidate wins (the rerank's merit does not depend on the side), and the
+  // parts are exact complements.
+  EXPECT_EQ(flipped.chosen, normal.chosen);
+  std::vector<int> both = normal.part_triangles;
+  both.insert(both.end(), flipped.part_triangles.begin(), flipped.part_triangles.end());
+  std::sort(both.begin(), both.end());
+  EXPECT_EQ(std::adjacent_find(both.begin(), both.end()), both.end());
+  EXPECT_EQ(both.size(), static_cast<std::size_t>(session.mesh().face_count()));
   request.flip = false;
   // Another valid isoline is honoured; an invalid one is a clear error.
   int other_valid = 0, invalid = 0;

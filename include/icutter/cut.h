@@ -239,8 +239,10 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
 // the tie bias: up to 1% longer toward the band's ends).
 struct RefinedCutCost {
   double cost = 0, length = 0;
-  // Cost per length: 1 for a cut on plain faces away from the stroke, less along creases
-  // and the stroke; 1 when the cut has no length (nothing was refined).
+  // Cost per length: 1 for a cut on plain faces away from the stroke and its plane, less
+  // along creases, the stroke and (behind the part) the plane of the drawn cut; 1 when the
+  // cut has no length (nothing was refined). Cut edges between two fixed faces (outside
+  // the band or the reach) are not counted.
   double mean() const { return length > 0 ? std::max(cost / length, 1e-9) : 1.0; }
 };
 
@@ -254,7 +256,8 @@ struct RefinedCutCost {
 // face on the cut or every face of one side. near_cut (optional): faces that hold every
 // face on the first cut (e.g. those its isoline crosses), so that no O(#F) scan looks for
 // them. moved_faces (optional): the faces that were free to move. cut_cost (optional): the
-// returned cut's cost (zero when `part` comes back unchanged for want of a band).
+// returned cut's cost (zero when `part` comes back unchanged: no band face on the cut,
+// or no group of free faces that touches both sides).
 // O(#F) memory (a map per face); max-flow time on the band.
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,

@@ -44,7 +44,8 @@ struct CutTimings {     // milliseconds
   double sampling = 0;  // RT1
   double field = 0;     // RT2: the request's field, and the naive field with it (CutOptions::naive_candidates)
   double isolines = 0;  // RT3, with the naive field's candidates beside
-  double refine = 0;    // CutOptions::refine_band: the cut moved onto the creases (ours)
+  double refine = 0;    // CutOptions::refine_band: the cut moved onto the creases (ours); with
+                        // the rerank, every trial's part and refine (run in parallel)
   double total = 0;     // stroke in, labels out
 };
 
@@ -67,7 +68,9 @@ struct CutResult {
   // is then part_triangles whole. false: the cut is the chosen isoline.
   bool refined = false;
   std::vector<Polyline> cut;  // the cut's lines: the isoline's loops, or the refined mesh-edge lines
-  double cut_mean_cost = 1;   // refined: the cut's RefinedCutCost::mean() (CutOptions::rerank_count)
+  // The refine's RefinedCutCost::mean() (CutOptions::rerank_count chose by it); 1 when no
+  // refine ran or the band could not move the cut.
+  double cut_mean_cost = 1;
   double part_area = 0;
   double segment_area = 0;
   CutTimings timings;
@@ -121,16 +124,22 @@ class CutSession {
   struct Segment;
   const Segment& segment(int label);
   // From result's candidates (and the request's isoline, flip): the chosen region, the part
-  // and its refined cut. Throws NoUsableIsoline when no candidate splits the segment or the
-  // part holds no whole triangle (or all of them).
-  void cut_part(CutResult& result, const CutRequest& request, const Segment& seg,
-                const std::vector<int>& stroke_vertices, std::chrono::steady_clock::time_point isolines_start) const;
-  // cut_part for the request's isoline, or else for each of CutOptions::rerank_count best
-  // candidates by score (in parallel, each on its own copy of result), keeping the best.
+  // and, with costs (CutOptions::refine_band), its refined cut. Throws
+  // NoUsableIsoline when no candidate splits the segment or the part holds no whole
+  // triangle (or all of them).
+  void cut_part(CutResult& result, const CutRequest& request, const Segment& seg, const RefineCosts* costs,
+                std::chrono::steady_clock::time_point isolines_start) const;
+  // cut_part for the request's isoline, or else for each of the CutOptions::rerank_count
+  // best candidates by score (in parallel, each on its own copy of result), keeping the one
+  // of largest merit. A candidate that leaves no whole triangle on a side drops out (before
+  // the rerank the other field was tried instead); when all do, the best score's error is
+  // thrown. stroke_vertices: the used samples' vertices (T_i).
   void cut_best(CutResult& result, const CutRequest& request, const Segment& seg,
                 const std::vector<int>& stroke_vertices, std::chrono::steady_clock::time_point isolines_start) const;
-  // CutOptions::refine_band; stroke_vertices: the used samples' vertices (T_i).
-  void refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const;
+  // What the refined cut costs for this stroke and these pairs (RefineCosts from CutOptions).
+  RefineCosts refine_costs(const CutResult& result, const std::vector<int>& stroke_vertices) const;
+  // CutOptions::refine_band: the part moved to the cheapest cut near the chosen isoline.
+  void refine(CutResult& result, const Segment& seg, const RefineCosts& costs) const;
 
   Mesh mesh_;
   SessionOptions options_;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <future>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "icutter/status.h"
@@ -259,42 +260,58 @@ void CutSession::cut_best(CutResult& result, const CutRequest& request, const Se
                           const std::vector<int>& stroke_vertices,
                           std::chrono::steady_clock::time_point isolines_start) const {
   const CutOptions& options = options_.cut;
+  // The refined cut's costs depend on the stroke and the pairs, not on the candidate.
+  std::optional<RefineCosts> costs;
+  if (options.refine_band > 0) costs = refine_costs(result, stroke_vertices);
+  const RefineCosts* refine_with = costs ? &*costs : nullptr;
   std::vector<int> top;  // the valid candidates, best score first
   for (const IsolineCandidate& c : result.candidates)
     if (c.valid) top.push_back(c.index);
   const auto score = [&](int index) { return result.candidates[index - 1].score; };
   std::stable_sort(top.begin(), top.end(), [&](int a, int b) { return score(a) > score(b); });
   top.resize(std::min<std::size_t>(top.size(), std::max(options.rerank_count, 0)));
-  if (request.isoline != 0 || options.refine_band <= 0 || top.size() < 2) {
-    cut_part(result, request, seg, stroke_vertices, isolines_start);
+  if (request.isoline != 0 || !refine_with || top.size() < 2) {
+    cut_part(result, request, seg, refine_with, isolines_start);
     return;
   }
   const auto trials_start = std::chrono::steady_clock::now();
+  const double isolines_ms = ms_since(isolines_start);
   std::vector<CutResult> trials(top.size(), result);
-  std::vector<double> merit(top.size(), -1);
+  std::vector<double> merit(top.size(), 0);
+  std::vector<std::exception_ptr> failed(top.size());  // set: that trial threw
   tbb::this_task_arena::isolate([&] {
     tbb::parallel_for(std::size_t(0), top.size(), [&](std::size_t i) {
-      CutRequest forced = request;
-      forced.isoline = top[i];
+      // Caught here, not let through parallel_for: an exception would cancel the other
+      // trials' own parallel loops half done.
       try {
-        cut_part(trials[i], forced, seg, stroke_vertices, isolines_start);
+        CutRequest forced = request;
+        forced.isoline = top[i];
+        cut_part(trials[i], forced, seg, refine_with, isolines_start);
         merit[i] = score(top[i]) * std::pow(trials[i].cut_mean_cost, -options.rerank_power);
-      } catch (const Error& e) {
-        if (e.status() != Status::NoUsableIsoline) throw;  // that candidate leaves no whole triangle
+      } catch (...) {
+        failed[i] = std::current_exception();
       }
     });
   });
-  const std::size_t best = std::max_element(merit.begin(), merit.end()) - merit.begin();
-  if (merit[best] < 0) {  // none cuts: the best score's own error
-    cut_part(result, request, seg, stroke_vertices, isolines_start);
-    return;
+  std::size_t best = top.size();
+  for (std::size_t i = 0; i < top.size(); ++i) {
+    if (!failed[i]) {
+      if (best == top.size() || merit[i] > merit[best]) best = i;
+      continue;
+    }
+    try {  // anything but a candidate that leaves no whole triangle is the cut's error
+      std::rethrow_exception(failed[i]);
+    } catch (const Error& e) {
+      if (e.status() != Status::NoUsableIsoline) throw;
+    }
   }
+  if (best == top.size()) std::rethrow_exception(failed[0]);  // none cuts: the best score's error
   result = std::move(trials[best]);
-  result.timings.refine = ms_since(trials_start);  // every trial's refine, in parallel
+  result.timings.isolines = isolines_ms;
+  result.timings.refine = ms_since(trials_start);  // every trial's part and refine, in parallel
 }
 
-void CutSession::cut_part(CutResult& result, const CutRequest& request, const Segment& seg,
-                          const std::vector<int>& stroke_vertices,
+void CutSession::cut_part(CutResult& result, const CutRequest& request, const Segment& seg, const RefineCosts* costs,
                           std::chrono::steady_clock::time_point isolines_start) const {
   if (request.isoline != 0) {
     if (request.isoline < 1 || request.isoline > static_cast<int>(result.candidates.size()))
@@ -339,7 +356,8 @@ void CutSession::cut_part(CutResult& result, const CutRequest& request, const Se
   result.timings.isolines = ms_since(isolines_start);
   const auto t = std::chrono::steady_clock::now();
   result.refined = false;
-  if (options_.cut.refine_band > 0 && result.candidates.size() > 1) refine(result, seg, stroke_vertices);
+  result.cut_mean_cost = 1;
+  if (costs && result.candidates.size() > 1) refine(result, seg, *costs);
   result.timings.refine = ms_since(t);
   // Labels are per triangle: a part that gets none of them (or all of the segment's) would
   // be a cut that changes nothing, so it is refused (coarse meshes: two triangles, a cube).
@@ -350,13 +368,8 @@ void CutSession::cut_part(CutResult& result, const CutRequest& request, const Se
                                              std::to_string(segment_triangles) + " triangles in the segment)");
 }
 
-void CutSession::refine(CutResult& result, const Segment& seg, const std::vector<int>& stroke_vertices) const {
+RefineCosts CutSession::refine_costs(const CutResult& result, const std::vector<int>& stroke_vertices) const {
   const CutOptions& options = options_.cut;
-  const IsolineCandidate& chosen = result.candidates[result.chosen - 1];
-  const double reach = options.refine_band * (result.candidates[1].value - result.candidates[0].value);
-  const int nf = mesh_.face_count();
-  std::vector<char> part(nf, 0);
-  for (int f : result.part_triangles) part[f] = 1;
   RefineCosts costs;
   costs.convex_weight = options.refine_convex;
   costs.crease_power = options.refine_crease_power;
@@ -376,6 +389,15 @@ void CutSession::refine(CutResult& result, const Segment& seg, const std::vector
     costs.plane_pull = options.refine_plane_pull;
     costs.plane_radius = options.refine_plane_radius * pair_distance;
   }
+  return costs;
+}
+
+void CutSession::refine(CutResult& result, const Segment& seg, const RefineCosts& costs) const {
+  const IsolineCandidate& chosen = result.candidates[result.chosen - 1];
+  const double reach = options_.cut.refine_band * (result.candidates[1].value - result.candidates[0].value);
+  const int nf = mesh_.face_count();
+  std::vector<char> part(nf, 0);
+  for (int f : result.part_triangles) part[f] = 1;
   // The faces of the first cut: those on the edges its isoline crosses.
   std::vector<int> near_cut;
   for (const Polyline& line : result.cut)
