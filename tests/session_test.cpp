@@ -281,6 +281,9 @@ TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
   SessionOptions one_options;
   one_options.cut.rerank_count = 1;
   CutSession one(demo_->mesh, one_options);
+  SessionOptions small_options;
+  small_options.cut.rerank_max_triangles = demo_->mesh.face_count() - 1;
+  CutSession small(demo_->mesh, small_options);
   int moved = 0;
   for (const double shift : {0.0, 8.0})
     for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
@@ -311,9 +314,10 @@ TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
         }
       }
       EXPECT_EQ(result.chosen, best) << "cut " << c << " shift " << shift;
-      // One candidate: the best score is cut.
+      // One candidate, or a segment over rerank_max_triangles: the best score is cut.
       const CutResult alone = one.cut(request);
       EXPECT_EQ(alone.chosen, top[0]);
+      EXPECT_EQ(small.cut(request).chosen, top[0]);
       moved += result.chosen != top[0];
     }
   std::printf("the rerank moved %d of %zu cuts off the best score\n", moved, 2 * demo_->cuts.cuts.size());

@@ -129,6 +129,10 @@ struct CutOptions {
   // alone, one refine per stroke. [choice]
   int rerank_count = 4;
   double rerank_power = 3;
+  // Only for segments of at most this many triangles: each trial is a refine, and at 2.5M
+  // triangles four of them took 4.4 s a stroke instead of 0.7 (README "Performance", stop
+  // 23); the PSB's largest mesh has about 56k. Larger segments: the best score alone.
+  int rerank_max_triangles = 250000;
 };
 
 struct IsolineCandidate {

@@ -270,7 +270,7 @@ void CutSession::cut_best(CutResult& result, const CutRequest& request, const Se
   const auto score = [&](int index) { return result.candidates[index - 1].score; };
   std::stable_sort(top.begin(), top.end(), [&](int a, int b) { return score(a) > score(b); });
   top.resize(std::min<std::size_t>(top.size(), std::max(options.rerank_count, 0)));
-  if (request.isoline != 0 || !refine_with || top.size() < 2) {
+  if (request.isoline != 0 || !refine_with || top.size() < 2 || seg.triangle_count > options.rerank_max_triangles) {
     cut_part(result, request, seg, refine_with, isolines_start);
     return;
   }
