@@ -294,23 +294,90 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   if (!any_moves) return part;
 
   const int source = n, sink = n + 1;  // source: the part's side
-  FlowArcs arcs(n + 2);
   std::vector<double> link_cost(links.size());
   for (std::size_t k = 0; k < links.size(); ++k) {
     const Link& l = links[k];
     const double crease = d_mean > 0 && l.d > 0 ? std::pow(l.d / d_mean, costs.crease_power) : 0;
     const double discount = std::max(stroke_pull * l.near, plane_pull * (1 - l.near) * l.plane);
-    const double capacity = link_cost[k] = (1 - discount) * l.length / (1 + crease);
-    if (l.g >= 0)
-      arcs.add_pair(node[l.f], node[l.g], capacity, capacity);
-    else if (l.g == -1)
-      arcs.add_pair(source, node[l.f], capacity, 0);
-    else
-      arcs.add_pair(node[l.f], sink, capacity, 0);
+    link_cost[k] = (1 - discount) * l.length / (1 + crease);
   }
   // The balloon: leaving a free face on the rest's side cuts its arc from the source.
-  if (const double balloon = costs.balloon; balloon > 0 && std::isfinite(balloon))
-    for (int i = 0; i < n; ++i) arcs.add_pair(source, i, balloon * geometry.face_area[free_faces[i]], 0);
+  const double balloon = costs.balloon > 0 && std::isfinite(costs.balloon) ? costs.balloon : 0.0;
+  std::vector<double> balloon_left(balloon > 0 ? n : 0), link_flow(links.size(), 0), sink_flow(n, 0);
+  for (std::size_t i = 0; i < balloon_left.size(); ++i) balloon_left[i] = balloon * geometry.face_area[free_faces[i]];
+  // Most of the balloon's flow runs from each free face straight to the rest's side, each
+  // a path of its own for Boykov-Kolmogorov (one augmentation per face: at 2.5M triangles
+  // the search took 6 times as long). So it is routed first, along a breadth-first forest
+  // from the faces next to the rest's fixed faces, as much as each arc on the way takes;
+  // the max-flow then starts from that flow (its arcs' capacities are the residuals). The
+  // set the source reaches in the residual of a maximum flow is the same for every maximum
+  // flow, so the cut is the one without the routing.
+  if (balloon > 0) {
+    std::vector<double> to_sink(n, 0);
+    std::vector<int> adjacency_start(n + 1, 0);
+    for (std::size_t k = 0; k < links.size(); ++k) {
+      const Link& l = links[k];
+      if (l.g >= 0) ++adjacency_start[node[l.f] + 1], ++adjacency_start[node[l.g] + 1];
+      if (l.g == -2) to_sink[node[l.f]] += link_cost[k];
+    }
+    for (int i = 0; i < n; ++i) adjacency_start[i + 1] += adjacency_start[i];
+    std::vector<int> adjacency(adjacency_start[n]);  // link indices
+    {
+      std::vector<int> next(adjacency_start.begin(), adjacency_start.end() - 1);
+      for (std::size_t k = 0; k < links.size(); ++k)
+        if (links[k].g >= 0) adjacency[next[node[links[k].f]]++] = k, adjacency[next[node[links[k].g]]++] = k;
+    }
+    std::vector<int> parent(n, -2), parent_link(n, -1), order;  // parent -1: a root (next to the sink)
+    order.reserve(n);
+    for (int i = 0; i < n; ++i)
+      if (to_sink[i] > 0) parent[i] = -1, order.push_back(i);
+    for (std::size_t q = 0; q < order.size(); ++q) {
+      const int i = order[q];
+      for (int j = adjacency_start[i]; j < adjacency_start[i + 1]; ++j) {
+        const int k = adjacency[j], other = node[links[k].f] == i ? node[links[k].g] : node[links[k].f];
+        if (parent[other] != -2 || !(link_cost[k] > 0)) continue;
+        parent[other] = i, parent_link[other] = k, order.push_back(other);
+      }
+    }
+    // Up the forest: what each face's subtree can send through the arc to its parent.
+    std::vector<double> up(balloon_left), send(n, 0);
+    for (std::size_t q = order.size(); q-- > 0;) {
+      const int i = order[q];
+      send[i] = std::min(up[i], parent[i] >= 0 ? link_cost[parent_link[i]] : to_sink[i]);
+      if (parent[i] >= 0) up[parent[i]] += send[i];
+    }
+    // Down (parents first): a face's flow out is its own balloon first, then what its
+    // children send, each as much as it can of what is left.
+    std::vector<double> out(n, 0), left(n, 0);
+    for (const int i : order) {
+      if (parent[i] == -1) {
+        out[i] = sink_flow[i] = send[i];
+      } else {
+        out[i] = std::min(send[i], left[parent[i]]);
+        left[parent[i]] -= out[i];
+        const int k = parent_link[i];
+        link_flow[k] += node[links[k].f] == i ? out[i] : -out[i];
+      }
+      const double own = std::min(balloon_left[i], out[i]);
+      balloon_left[i] -= own;
+      left[i] = out[i] - own;
+    }
+  }
+  FlowArcs arcs(n + 2);
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const Link& l = links[k];
+    const double capacity = link_cost[k];
+    if (l.g >= 0) {
+      arcs.add_pair(node[l.f], node[l.g], capacity - link_flow[k], capacity + link_flow[k]);
+    } else if (l.g == -1) {
+      arcs.add_pair(source, node[l.f], capacity, 0);
+    } else {
+      const double routed = std::min(capacity, sink_flow[node[l.f]]);
+      sink_flow[node[l.f]] -= routed;
+      arcs.add_pair(node[l.f], sink, capacity - routed, 0);
+    }
+  }
+  for (std::size_t i = 0; i < balloon_left.size(); ++i) arcs.add_pair(source, i, balloon_left[i], 0);
   FlowGraph g = arcs.build();
   boost::boykov_kolmogorov_max_flow(g, boost::get(&ArcData::capacity, g), boost::get(&ArcData::residual, g),
                                     boost::get(&ArcData::reverse, g), boost::get(&NodeData::predecessor, g),
