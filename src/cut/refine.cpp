@@ -152,6 +152,81 @@ Eigen::Vector3d face_normal(const Mesh& mesh, const MeshGeometry& geometry, int 
   return n;
 }
 
+// A link of the flow graph: two faces across a mesh edge, at least one of them free.
+struct Link {
+  int f, g;                       // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
+  double length, d, near, plane;  // plane: nearness to RefineCosts' plane
+  bool wall = false;              // g is fixed only because the reach left it out
+};
+
+// Most of the balloon's flow runs from each free face straight to the rest's side, each a
+// path of its own for Boykov-Kolmogorov (one augmentation per face: at 2.5M triangles the
+// search took 2.1 times as long). So it is routed first, along a breadth-first forest from
+// the faces next to the rest's fixed faces, as much as each arc on the way takes, and the
+// max-flow starts from that flow (its arcs' capacities are the residuals). In exact
+// arithmetic the cut is the one without the routing: the set the source reaches in the
+// residual of a maximum flow is the same for every maximum flow. In doubles the two differ
+// only between cuts whose costs agree to rounding (the tie bias parts most of those); the
+// whole PSB folder gives the same 19,746 IoUs either way. node: per face, its free node
+// or -1; balloon_left: per node, its balloon arc's capacity, left as the residual;
+// link_flow: per link, the routed flow from f to g (free links only); sink_flow: per node,
+// the flow routed into the sink.
+void route_balloon(const std::vector<int>& node, const std::vector<Link>& links, const std::vector<double>& link_cost,
+                   std::vector<double>& balloon_left, std::vector<double>& link_flow, std::vector<double>& sink_flow) {
+  const int n = static_cast<int>(balloon_left.size());
+  constexpr int unreached = -2, root = -1;  // parent values besides a node
+  std::vector<double> to_sink(n, 0);
+  std::vector<int> adjacency_start(n + 1, 0);
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const Link& l = links[k];
+    if (l.g >= 0) ++adjacency_start[node[l.f] + 1], ++adjacency_start[node[l.g] + 1];
+    if (l.g == -2) to_sink[node[l.f]] += link_cost[k];
+  }
+  for (int i = 0; i < n; ++i) adjacency_start[i + 1] += adjacency_start[i];
+  std::vector<int> adjacency(adjacency_start[n]);  // per node, its free links
+  {
+    std::vector<int> next(adjacency_start.begin(), adjacency_start.end() - 1);
+    for (std::size_t k = 0; k < links.size(); ++k)
+      if (links[k].g >= 0) adjacency[next[node[links[k].f]]++] = k, adjacency[next[node[links[k].g]]++] = k;
+  }
+  auto other_end = [&](int k, int i) { return node[links[k].f] == i ? node[links[k].g] : node[links[k].f]; };
+  std::vector<int> parent(n, unreached), parent_link(n, -1), order;
+  order.reserve(n);
+  for (int i = 0; i < n; ++i)
+    if (to_sink[i] > 0) parent[i] = root, order.push_back(i);
+  for (std::size_t q = 0; q < order.size(); ++q) {
+    const int i = order[q];
+    for (int j = adjacency_start[i]; j < adjacency_start[i + 1]; ++j) {
+      const int k = adjacency[j], other = other_end(k, i);
+      if (parent[other] != unreached || !(link_cost[k] > 0)) continue;
+      parent[other] = i, parent_link[other] = k, order.push_back(other);
+    }
+  }
+  // Up the forest (children first): what each node's subtree can send through its arc.
+  std::vector<double> up(balloon_left), send(n, 0);
+  for (std::size_t q = order.size(); q-- > 0;) {
+    const int i = order[q];
+    send[i] = std::min(up[i], parent[i] >= 0 ? link_cost[parent_link[i]] : to_sink[i]);
+    if (parent[i] >= 0) up[parent[i]] += send[i];
+  }
+  // Down (parents first): a node's flow out comes from its own balloon first, the rest from
+  // its children, each sending as much as it can of what is left.
+  std::vector<double> out(n, 0), left(n, 0);
+  for (const int i : order) {
+    if (parent[i] == root) {
+      out[i] = sink_flow[i] = send[i];
+    } else {
+      out[i] = std::min(send[i], left[parent[i]]);
+      left[parent[i]] -= out[i];
+      const int k = parent_link[i];
+      link_flow[k] += node[links[k].f] == i ? out[i] : -out[i];
+    }
+    const double own = std::min(balloon_left[i], out[i]);
+    balloon_left[i] -= own;
+    left[i] = out[i] - own;
+  }
+}
+
 // One minimum cut. far: the reach blends to costs.far_distance away from the stroke (else
 // it is max_distance everywhere). pressed (optional): set when the cut runs along a face in
 // the band that the reach left out, i.e. it would have gone on farther.
@@ -228,11 +303,6 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   // band's half-width), so that among equal cuts (a flat tube) the nearest to it wins.
   constexpr double tie_bias = 0.01;
   const double middle = (lo + hi) / 2, half_width = (hi - lo) / 2;
-  struct Link {
-    int f, g;                       // g < 0: a fixed face, -1 on the part's side, -2 on the rest's
-    double length, d, near, plane;  // plane: nearness to RefineCosts' plane
-    bool wall = false;              // g is fixed only because the reach left it out
-  };
   // Two parallel passes over the free faces: how many links each has, then the links in
   // place (the order and so the sums are those of one serial pass).
   const int free_count = static_cast<int>(free_faces.size());
@@ -305,64 +375,7 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   const double balloon = costs.balloon > 0 && std::isfinite(costs.balloon) ? costs.balloon : 0.0;
   std::vector<double> balloon_left(balloon > 0 ? n : 0), link_flow(links.size(), 0), sink_flow(n, 0);
   for (std::size_t i = 0; i < balloon_left.size(); ++i) balloon_left[i] = balloon * geometry.face_area[free_faces[i]];
-  // Most of the balloon's flow runs from each free face straight to the rest's side, each
-  // a path of its own for Boykov-Kolmogorov (one augmentation per face: at 2.5M triangles
-  // the search took 6 times as long). So it is routed first, along a breadth-first forest
-  // from the faces next to the rest's fixed faces, as much as each arc on the way takes;
-  // the max-flow then starts from that flow (its arcs' capacities are the residuals). The
-  // set the source reaches in the residual of a maximum flow is the same for every maximum
-  // flow, so the cut is the one without the routing.
-  if (balloon > 0) {
-    std::vector<double> to_sink(n, 0);
-    std::vector<int> adjacency_start(n + 1, 0);
-    for (std::size_t k = 0; k < links.size(); ++k) {
-      const Link& l = links[k];
-      if (l.g >= 0) ++adjacency_start[node[l.f] + 1], ++adjacency_start[node[l.g] + 1];
-      if (l.g == -2) to_sink[node[l.f]] += link_cost[k];
-    }
-    for (int i = 0; i < n; ++i) adjacency_start[i + 1] += adjacency_start[i];
-    std::vector<int> adjacency(adjacency_start[n]);  // link indices
-    {
-      std::vector<int> next(adjacency_start.begin(), adjacency_start.end() - 1);
-      for (std::size_t k = 0; k < links.size(); ++k)
-        if (links[k].g >= 0) adjacency[next[node[links[k].f]]++] = k, adjacency[next[node[links[k].g]]++] = k;
-    }
-    std::vector<int> parent(n, -2), parent_link(n, -1), order;  // parent -1: a root (next to the sink)
-    order.reserve(n);
-    for (int i = 0; i < n; ++i)
-      if (to_sink[i] > 0) parent[i] = -1, order.push_back(i);
-    for (std::size_t q = 0; q < order.size(); ++q) {
-      const int i = order[q];
-      for (int j = adjacency_start[i]; j < adjacency_start[i + 1]; ++j) {
-        const int k = adjacency[j], other = node[links[k].f] == i ? node[links[k].g] : node[links[k].f];
-        if (parent[other] != -2 || !(link_cost[k] > 0)) continue;
-        parent[other] = i, parent_link[other] = k, order.push_back(other);
-      }
-    }
-    // Up the forest: what each face's subtree can send through the arc to its parent.
-    std::vector<double> up(balloon_left), send(n, 0);
-    for (std::size_t q = order.size(); q-- > 0;) {
-      const int i = order[q];
-      send[i] = std::min(up[i], parent[i] >= 0 ? link_cost[parent_link[i]] : to_sink[i]);
-      if (parent[i] >= 0) up[parent[i]] += send[i];
-    }
-    // Down (parents first): a face's flow out is its own balloon first, then what its
-    // children send, each as much as it can of what is left.
-    std::vector<double> out(n, 0), left(n, 0);
-    for (const int i : order) {
-      if (parent[i] == -1) {
-        out[i] = sink_flow[i] = send[i];
-      } else {
-        out[i] = std::min(send[i], left[parent[i]]);
-        left[parent[i]] -= out[i];
-        const int k = parent_link[i];
-        link_flow[k] += node[links[k].f] == i ? out[i] : -out[i];
-      }
-      const double own = std::min(balloon_left[i], out[i]);
-      balloon_left[i] -= own;
-      left[i] = out[i] - own;
-    }
-  }
+  if (balloon > 0) route_balloon(node, links, link_cost, balloon_left, link_flow, sink_flow);
   FlowArcs arcs(n + 2);
   for (std::size_t k = 0; k < links.size(); ++k) {
     const Link& l = links[k];
