@@ -133,10 +133,11 @@ class CutSession {
   // best candidates by score (in parallel, each on its own copy of result), keeping the one
   // of largest merit. A candidate that leaves no whole triangle on a side drops out (before
   // the rerank the other field was tried instead); when all do, the best score's error is
-  // thrown. stroke_vertices: the used samples' vertices (T_i).
-  void cut_best(CutResult& result, const CutRequest& request, const Segment& seg,
-                const std::vector<int>& stroke_vertices, std::chrono::steady_clock::time_point isolines_start) const;
-  // What the refined cut costs for this stroke and these pairs (RefineCosts from CutOptions).
+  // thrown. costs: refine_costs (null: no refine, and so no rerank).
+  void cut_best(CutResult& result, const CutRequest& request, const Segment& seg, const RefineCosts* costs,
+                std::chrono::steady_clock::time_point isolines_start) const;
+  // What the refined cut costs for this stroke and these pairs (RefineCosts from CutOptions);
+  // stroke_vertices: the used samples' vertices (T_i).
   RefineCosts refine_costs(const CutResult& result, const std::vector<int>& stroke_vertices) const;
   // CutOptions::refine_band: the part moved to the cheapest cut near the chosen isoline.
   void refine(CutResult& result, const Segment& seg, const RefineCosts& costs) const;

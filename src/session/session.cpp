@@ -243,27 +243,27 @@ CutResult CutSession::cut(const CutRequest& request) {
       result.field_used = FieldMethod::Naive;
     }
   }
+  // The refined cut's costs depend on the stroke and the pairs, not on the field or the
+  // candidate: made once for every trial of both fields.
+  std::optional<RefineCosts> costs;
+  if (options_.cut.refine_band > 0) costs = refine_costs(result, stroke_vertices);
+  const RefineCosts* refine_with = costs ? &*costs : nullptr;
   try {
-    cut_best(result, request, seg, stroke_vertices, t);
+    cut_best(result, request, seg, refine_with, t);
   } catch (const Error& e) {
     if (e.status() != Status::NoUsableIsoline || choose_isoline(other_candidates) == 0) throw;
     result.field = std::move(other_field);
     result.candidates = std::move(other_candidates);
     result.field_used = other_method;
-    cut_best(result, request, seg, stroke_vertices, t);
+    cut_best(result, request, seg, refine_with, t);
   }
   result.timings.total = ms_since(start) - result.timings.factor;
   return result;
 }
 
 void CutSession::cut_best(CutResult& result, const CutRequest& request, const Segment& seg,
-                          const std::vector<int>& stroke_vertices,
-                          std::chrono::steady_clock::time_point isolines_start) const {
+                          const RefineCosts* refine_with, std::chrono::steady_clock::time_point isolines_start) const {
   const CutOptions& options = options_.cut;
-  // The refined cut's costs depend on the stroke and the pairs, not on the candidate.
-  std::optional<RefineCosts> costs;
-  if (options.refine_band > 0) costs = refine_costs(result, stroke_vertices);
-  const RefineCosts* refine_with = costs ? &*costs : nullptr;
   std::vector<int> top;  // the valid candidates, best score first
   for (const IsolineCandidate& c : result.candidates)
     if (c.valid) top.push_back(c.index);
