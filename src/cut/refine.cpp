@@ -175,6 +175,7 @@ void route_balloon(const std::vector<int>& node, const std::vector<Link>& links,
                    std::vector<double>& balloon_left, std::vector<double>& link_flow, std::vector<double>& sink_flow) {
   const int n = static_cast<int>(balloon_left.size());
   constexpr int unreached = -2, root = -1;  // parent values besides a node
+  constexpr double kRoundingShare = 1e-12;
   std::vector<double> to_sink(n, 0);
   std::vector<int> adjacency_start(n + 1, 0);
   for (std::size_t k = 0; k < links.size(); ++k) {
@@ -223,6 +224,9 @@ void route_balloon(const std::vector<int>& node, const std::vector<Link>& links,
     }
     const double own = std::min(balloon_left[i], out[i]);
     balloon_left[i] -= own;
+    // What rounding leaves of a balloon the forest carried whole would be a source arc of
+    // about 1e-18 for the max-flow to search (a fifth of the nodes on some cuts).
+    if (balloon_left[i] <= kRoundingShare * own) balloon_left[i] = 0;
     left[i] = out[i] - own;
   }
 }
@@ -308,21 +312,26 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   const int free_count = static_cast<int>(free_faces.size());
   auto counts_as_link = [&](int f, int g) { return node[g] < 0 || g > f; };  // each free pair once
   std::vector<int> link_start(free_count + 1, 0);
+  // Each free face's normal and centroid, made once: a face is in up to three links.
+  std::vector<Eigen::Vector3d> free_normal(free_count), free_centroid(free_count);
   tbb::parallel_for(0, free_count, [&](int i) {
     const int f = free_faces[i];
+    free_normal[i] = face_normal(mesh, geometry, f);
+    free_centroid[i] = centroid(f);
     for_each_neighbour(f, [&](int g, int) { link_start[i + 1] += counts_as_link(f, g); });
   });
   for (int i = 0; i < free_count; ++i) link_start[i + 1] += link_start[i];
   std::vector<Link> links(link_start[free_count]);
   tbb::parallel_for(0, free_count, [&](int i) {
     const int f = free_faces[i];
-    const Eigen::Vector3d nf_ = face_normal(mesh, geometry, f);
-    const Eigen::Vector3d cf = centroid(f);
+    const Eigen::Vector3d& nf_ = free_normal[i];
+    const Eigen::Vector3d& cf = free_centroid[i];
     int slot = link_start[i];
     for_each_neighbour(f, [&](int g, int e) {
       if (!counts_as_link(f, g)) return;
-      const Eigen::Vector3d ng = face_normal(mesh, geometry, g);
-      const bool concave = (centroid(g) - cf).dot(nf_) > 0;
+      const bool free_g = node[g] >= 0;
+      const Eigen::Vector3d ng = free_g ? free_normal[node[g]] : face_normal(mesh, geometry, g);
+      const bool concave = ((free_g ? free_centroid[node[g]] : centroid(g)) - cf).dot(nf_) > 0;
       // 1 - cos of an angle under about 0.003 degrees is rounding, not a crease: on a tilted
       // plane it would be divided by a mean of rounding and make random edges cheap.
       const double bend = 1 - std::clamp(nf_.dot(ng), -1.0, 1.0);
