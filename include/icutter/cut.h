@@ -18,7 +18,7 @@ enum class IsolineSelection {
 enum class RegionRule {
   // Each picks the region of {F >= c} holding most foreground vertices T_f; they differ in
   // which isolines may be candidates at all. Measured on the first 2,000 strokes of
-  // `icutter eval` with the other defaults (README "Cut quality"):
+  // `icutter eval` with the other defaults (docs/benchmark-history.md):
   MostForeground,      // [choice] every isoline with such a region: 86.2% of cuts with IoU >= 0.9
   MajorityForeground,  // [choice, default] only when the region holds at least half of the T_f, so
                        // that tiny loops around a few T_f are no cut: 86.4%
@@ -31,7 +31,7 @@ enum class RegionRule {
 // [0, 1]. The averaged field does not: each pair's field is a dipole that is near 1 and 0
 // only close to its two vertices, so most of the mesh lies in a narrow band around 0.5
 // and most of the 15 isolines are small loops around the T_f or the T_b (measured on the
-// benchmark, README "Cut quality").
+// benchmark, docs/benchmark-history.md).
 enum class IsovalueRange {
   Unit,        // [choice] the paper's literal i / (N + 1)
   FieldRange,  // [choice, default] i / (N + 1) of the field's range over the segment, with
@@ -81,7 +81,7 @@ struct CutOptions {
   // scores higher makes the cut. The averaged field is the surer one where the stroke is
   // rough, but its pairs' dipoles leave the mesh far from the stroke nearly flat; the
   // naive field's constraints pull the whole part to one side and the rest to the other
-  // (README "Cut quality", stop 20: +55 strokes of 19,746). false: the averaged field
+  // (docs/benchmark-history.md, stop 20: +55 strokes of 19,746). false: the averaged field
   // alone (the paper's). [choice]
   bool naive_candidates = true;
   // The naive field's best candidate must score this many times the averaged field's to
@@ -112,7 +112,7 @@ struct CutOptions {
   double refine_plane_radius = 1;
   // A balloon force on the part (RefineCosts::balloon = this / the same distance): a minimum
   // cut is biased to the shortest loop, which on a part that tapers away from the body lies
-  // toward its tip, and the cuts' misses were mostly too small (README "Cut quality", stop
+  // toward its tip, and the cuts' misses were mostly too small (docs/benchmark-history.md, stop
   // 22: +35, +25, +26 strokes on three seeds). 0: no balloon. [choice]
   double refine_balloon = 0.05;
   // The pull's stroke lines: consecutive stroke samples whose rays hit the mesh, joined while
@@ -125,12 +125,12 @@ struct CutOptions {
   // rerank_power makes the cut. The isoline score sees the isoline; the refined cut's cost
   // sees where the cut would really run: along creases and the stroke it is cheaper, so a
   // candidate whose band holds a crease near the stroke wins over one that only scores a
-  // little higher (README "Cut quality", stop 23). 1 (or refine_band 0): the best score
+  // little higher (docs/benchmark-history.md, stop 23). 1 (or refine_band 0): the best score
   // alone, one refine per stroke. [choice]
   int rerank_count = 4;
   double rerank_power = 3;
   // Only for segments of at most this many triangles: each trial is a refine, and at 2.5M
-  // triangles four of them took 4.4 s a stroke instead of 0.7 (README "Performance", stop
+  // triangles four of them took 4.4 s a stroke instead of 0.7 (docs/performance-history.md, stop
   // 23); the PSB's largest mesh has about 56k. Larger segments: the best score alone.
   int rerank_max_triangles = 250000;
 };

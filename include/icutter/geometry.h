@@ -33,7 +33,7 @@ struct PrincipalCurvatures {
 PrincipalCurvatures principal_curvatures(const Mesh& mesh, const RowMatrixX3d& normals);
 
 enum class ConcavityRule {
-  // Measured on the benchmark (README "Cut quality").
+  // Measured on the benchmark (docs/benchmark-history.md).
   MeanCurvature,  // [choice] H = (kmin + kmax) / 2 < 0, ALGORITHM.md's default
   MinCurvature,   // [choice] kmin < 0 (any concave direction)
   // [choice, default] kmin < -2 m, m the median of |kmin| over the mesh's vertices: concave

@@ -16,7 +16,7 @@ namespace icutter {
 using Stroke = std::vector<Eigen::Vector2d>;  // pixel positions, in drawing order
 
 enum class FeaturePointRule {
-  // Measured on the benchmark (README "Cut quality"): without the search, more cuts succeed
+  // Measured on the benchmark (docs/benchmark-history.md): without the search, more cuts succeed
   // and they vary less between strokes; the paper's mu_i trusts the few samples whose
   // stroke point is the window's most concave about 50 times more than the others.
   MinCurvature,  // [choice] the paper's: argmin kmin over the window; k = 0 if none is negative

@@ -26,7 +26,7 @@ namespace {
 
 // The flow graph in compressed sparse rows: built in one pass from the arcs laid out by
 // source, it builds and walks faster than an adjacency list of small vectors (refine at
-// 1.25M vertices: README "Performance").
+// 1.25M vertices: docs/performance-history.md).
 using ArcIndex = std::uint32_t;
 // The arc descriptor does not depend on the properties; a bare graph names it.
 using ArcDescriptor = boost::graph_traits<

@@ -87,7 +87,7 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.cut.isovalue_range = IsovalueRange::Unit; });
     add("concavity-mean", "[choice] concave vertex: H < 0 (ALGORITHM.md's default)",
         [](EvalMethod& x) { x.concavity = ConcavityRule::MeanCurvature; });
-    add("concavity-kmin", "[choice] concave vertex: kmin < 0 (last stop's default)",
+    add("concavity-kmin", "[choice] concave vertex: kmin < 0 (stop 9's default)",
         [](EvalMethod& x) { x.concavity = ConcavityRule::MinCurvature; });
     add("isoline-cut", "[choice] the chosen isoline is the cut, not moved to the creases near it (the paper's)",
         [](EvalMethod& x) { x.cut.refine_band = 0; });
