@@ -284,15 +284,6 @@ TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
   SessionOptions small_options;
   small_options.cut.rerank_max_triangles = demo_->mesh.face_count() - 1;
   CutSession small(demo_->mesh, small_options);
-  // The trials rank by refined cuts without the balloon (rerank_with_balloon false).
-  SessionOptions no_balloon_options;
-  no_balloon_options.cut.refine_balloon = 0;
-  CutSession no_balloon(demo_->mesh, no_balloon_options);
-  ASSERT_FALSE(options.rerank_with_balloon);
-  SessionOptions with_balloon_options;
-  with_balloon_options.cut.rerank_with_balloon = true;
-  CutSession with_balloon(demo_->mesh, with_balloon_options);
-  int balloon_moved = 0;
   int moved = 0;
   for (const double shift : {0.0, 8.0})
     for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
@@ -312,29 +303,24 @@ TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
       for (int index : top) {
         CutRequest forced = request;
         forced.isoline = index;
-        const CutResult trial = no_balloon.cut(forced);
-        EXPECT_GT(trial.cut_mean_cost, 0.0);
-        EXPECT_LE(trial.cut_mean_cost, 1.01);
-        const double merit = trial.candidates[index - 1].score * std::pow(trial.cut_mean_cost, -options.rerank_power);
+        const CutResult r = session.cut(forced);
+        EXPECT_GT(r.cut_mean_cost, 0.0);
+        EXPECT_LE(r.cut_mean_cost, 1.01);
+        const double merit = r.candidates[index - 1].score * std::pow(r.cut_mean_cost, -options.rerank_power);
         if (merit > best_merit) best = index, best_merit = merit;
-        if (index == result.chosen) {  // the chosen candidate is cut with the balloon
-          const CutResult r = session.cut(forced);
+        if (index == result.chosen) {
           EXPECT_EQ(r.part_triangles, result.part_triangles) << "cut " << c;
           EXPECT_EQ(r.cut_mean_cost, result.cut_mean_cost);
         }
       }
       EXPECT_EQ(result.chosen, best) << "cut " << c << " shift " << shift;
-      balloon_moved += with_balloon.cut(request).chosen != result.chosen;
       // One candidate, or a segment over rerank_max_triangles: the best score is cut.
       const CutResult alone = one.cut(request);
       EXPECT_EQ(alone.chosen, top[0]);
       EXPECT_EQ(small.cut(request).chosen, top[0]);
       moved += result.chosen != top[0];
     }
-  std::printf(
-      "the rerank moved %d of %zu cuts off the best score; trials with the balloon would choose another "
-      "candidate on %d\n",
-      moved, 2 * demo_->cuts.cuts.size(), balloon_moved);
+  std::printf("the rerank moved %d of %zu cuts off the best score\n", moved, 2 * demo_->cuts.cuts.size());
   EXPECT_GT(moved, 0);  // measured: 10 of 16
 }
 

@@ -129,13 +129,6 @@ struct CutOptions {
   // alone, one refine per stroke. [choice]
   int rerank_count = 4;
   double rerank_power = 3;
-  // false: the trials' refines leave the balloon out (RefineCosts::balloon 0), and only the
-  // candidate they choose is refined again with it. The balloon's flow makes the max-flow
-  // search many times longer (a band of 11k faces on the Feline: 26 ms against 1.5) and
-  // hardly changes which candidate wins: 17,573 strokes right of 19,746 against 17,571
-  // with it (docs/benchmark-history.md, stop 24). true: every trial with the balloon
-  // (stop 23's; eval method `rerank-balloon`).
-  bool rerank_with_balloon = false;
   // Only for segments of at most this many triangles: each trial is a refine, and at 2.5M
   // triangles four of them took 4.4 s a stroke instead of 0.7 (docs/performance-history.md, stop
   // 23); the PSB's largest mesh has about 56k. Larger segments: the best score alone.

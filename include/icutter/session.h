@@ -68,8 +68,7 @@ struct CutResult {
   // is then part_triangles whole. false: the cut is the chosen isoline.
   bool refined = false;
   std::vector<Polyline> cut;  // the cut's lines: the isoline's loops, or the refined mesh-edge lines
-  // The refine's RefinedCutCost::mean() for the cut made (CutOptions::rerank_count chose
-  // by the trials' own, which leave the balloon out unless rerank_with_balloon); 1 when no
+  // The refine's RefinedCutCost::mean() (CutOptions::rerank_count chose by it); 1 when no
   // refine ran or the band could not move the cut.
   double cut_mean_cost = 1;
   double part_area = 0;

@@ -121,8 +121,6 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.cut.refine_balloon = 0; });
     add("no-rerank", "[choice] the best score alone makes the cut, not the best of 4 refined candidates (stop 22's)",
         [](EvalMethod& x) { x.cut.rerank_count = 1; });
-    add("rerank-balloon", "[choice] the rerank's trials refined with the balloon too, not without it (stop 23's)",
-        [](EvalMethod& x) { x.cut.rerank_with_balloon = true; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",

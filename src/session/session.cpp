@@ -276,11 +276,6 @@ void CutSession::cut_best(CutResult& result, const CutRequest& request, const Se
   }
   const auto trials_start = std::chrono::steady_clock::now();
   const double isolines_ms = ms_since(isolines_start);
-  // The trials rank without the balloon (CutOptions::rerank_with_balloon): the chosen one
-  // is refined again with it below.
-  RefineCosts trial_costs = *refine_with;
-  if (!options.rerank_with_balloon) trial_costs.balloon = 0;
-  const bool again = trial_costs.balloon != refine_with->balloon;
   std::vector<CutResult> trials(top.size(), result);
   std::vector<double> merit(top.size(), 0);
   std::vector<std::exception_ptr> failed(top.size());  // set: that trial threw
@@ -291,7 +286,7 @@ void CutSession::cut_best(CutResult& result, const CutRequest& request, const Se
       try {
         CutRequest forced = request;
         forced.isoline = top[i];
-        cut_part(trials[i], forced, seg, &trial_costs, isolines_start);
+        cut_part(trials[i], forced, seg, refine_with, isolines_start);
         merit[i] = score(top[i]) * std::pow(trials[i].cut_mean_cost, -options.rerank_power);
       } catch (...) {
         failed[i] = std::current_exception();
@@ -311,20 +306,9 @@ void CutSession::cut_best(CutResult& result, const CutRequest& request, const Se
     }
   }
   if (best == top.size()) std::rethrow_exception(failed[0]);  // none cuts: the best score's error
-  if (again) {
-    CutRequest forced = request;
-    forced.isoline = top[best];
-    try {
-      cut_part(result, forced, seg, refine_with, isolines_start);
-    } catch (const Error& e) {  // with the balloon no whole triangle is left: the trial's cut
-      if (e.status() != Status::NoUsableIsoline) throw;
-      result = std::move(trials[best]);
-    }
-  } else {
-    result = std::move(trials[best]);
-  }
+  result = std::move(trials[best]);
   result.timings.isolines = isolines_ms;
-  result.timings.refine = ms_since(trials_start);  // the trials in parallel, then the chosen one again
+  result.timings.refine = ms_since(trials_start);  // every trial's part and refine, in parallel
 }
 
 void CutSession::cut_part(CutResult& result, const CutRequest& request, const Segment& seg, const RefineCosts* costs,
