@@ -225,7 +225,7 @@ void route_balloon(const std::vector<int>& node, const std::vector<Link>& links,
     const double own = std::min(balloon_left[i], out[i]);
     balloon_left[i] -= own;
     // What rounding leaves of a balloon the forest carried whole would be a source arc of
-    // about 1e-18 for the max-flow to search (a fifth of the nodes on some cuts).
+    // about 1e-18 for the max-flow to search (on a tenth of the free faces on some cuts).
     if (balloon_left[i] <= kRoundingShare * own) balloon_left[i] = 0;
     left[i] = out[i] - own;
   }
