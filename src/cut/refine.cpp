@@ -233,17 +233,18 @@ void route_balloon(const std::vector<int>& node, const std::vector<Link>& links,
 
 // One minimum cut. far: the reach blends to costs.far_distance away from the stroke (else
 // it is max_distance everywhere). pressed (optional): set when the cut runs along a face in
-// the band that the reach left out, i.e. it would have gone on farther.
+// the band that the reach left out, i.e. it would have gone on farther. stroke: the grid of
+// costs.stroke_lines at costs.stroke_radius, made once for both passes.
 std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
-                              double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
-                              std::vector<int>* moved_faces, bool far, bool* pressed, RefinedCutCost* cut_cost) {
+                              double hi, const RefineCosts& costs, const StrokeGrid& stroke,
+                              const std::vector<int>* near_cut, std::vector<int>* moved_faces, bool far, bool* pressed,
+                              RefinedCutCost* cut_cost) {
   if (cut_cost) *cut_cost = {};
   const double convex_weight = costs.convex_weight, stroke_pull = std::clamp(costs.stroke_pull, 0.0, 1.0);
   const bool has_plane = costs.plane_normal.allFinite() && std::abs(costs.plane_normal.norm() - 1) < 1e-6 &&
                          costs.plane_point.allFinite() && costs.plane_radius > 0;
   const double plane_pull = has_plane ? std::clamp(costs.plane_pull, 0.0, 1.0) : 0.0;
-  const StrokeGrid stroke(costs.stroke_lines, costs.stroke_radius);
   const EdgeTopology& topology = geometry.topology;
   const int nf = mesh.face_count();
   auto value = [&](int f) { return (field[mesh.F(f, 0)] + field[mesh.F(f, 1)] + field[mesh.F(f, 2)]) / 3; };
@@ -270,14 +271,16 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   const double far_ratio = far && costs.max_distance > 0 ? std::max(1.0, costs.far_distance / costs.max_distance) : 1.0;
   std::vector<char> beyond(pressed ? nf : 0, 0);  // in the band, left out by the reach
   std::vector<int> node(nf, -1), free_faces;
-  std::vector<Eigen::Vector3d> origin;  // per free face: the centroid of the cut face it was reached from
-  std::vector<double> origin_reach2;    // and the squared reach there (RefineCosts::far_distance)
+  std::vector<Eigen::Vector3d> free_centroid;  // per free face
+  std::vector<Eigen::Vector3d> origin;         // per free face: the centroid of the cut face it was reached from
+  std::vector<double> origin_reach2;           // and the squared reach there (RefineCosts::far_distance)
   auto add_seed = [&](int f) {
     if (node[f] >= 0 || !in_band(f)) return;
     bool on_cut = false;
     for_each_neighbour(f, [&](int g, int) { on_cut |= part[g] != part[f]; });
     if (!on_cut) return;
-    node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f), origin.push_back(centroid(f));
+    node[f] = static_cast<int>(free_faces.size()), free_faces.push_back(f), free_centroid.push_back(centroid(f));
+    origin.push_back(free_centroid.back());
     const double scale = far_ratio > 1 ? 1 + (far_ratio - 1) * (1 - stroke.nearness(origin.back())) : 1.0;
     origin_reach2.push_back(reach2 * scale * scale);
   };
@@ -291,11 +294,13 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
       if (node[g] >= 0 || !in_band(g)) return;
       const Eigen::Vector3d from = origin[q];
       const double from_reach2 = origin_reach2[q];
-      if ((centroid(g) - from).squaredNorm() > from_reach2) {
+      const Eigen::Vector3d centre = centroid(g);
+      if ((centre - from).squaredNorm() > from_reach2) {
         if (pressed) beyond[g] = 1;
         return;
       }
-      node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g), origin.push_back(from);
+      node[g] = static_cast<int>(free_faces.size()), free_faces.push_back(g), free_centroid.push_back(centre);
+      origin.push_back(from);
       origin_reach2.push_back(from_reach2);
     });
   if (free_faces.empty()) return part;
@@ -312,12 +317,12 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   const int free_count = static_cast<int>(free_faces.size());
   auto counts_as_link = [&](int f, int g) { return node[g] < 0 || g > f; };  // each free pair once
   std::vector<int> link_start(free_count + 1, 0);
-  // Each free face's normal and centroid, made once: a face is in up to three links.
-  std::vector<Eigen::Vector3d> free_normal(free_count), free_centroid(free_count);
+  // Each free face's normal, made once (its centroid came with the flood): a face is in up to
+  // three links.
+  std::vector<Eigen::Vector3d> free_normal(free_count);
   tbb::parallel_for(0, free_count, [&](int i) {
     const int f = free_faces[i];
     free_normal[i] = face_normal(mesh, geometry, f);
-    free_centroid[i] = centroid(f);
     for_each_neighbour(f, [&](int g, int) { link_start[i + 1] += counts_as_link(f, g); });
   });
   for (int i = 0; i < free_count; ++i) link_start[i + 1] += link_start[i];
@@ -461,12 +466,13 @@ std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, co
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,
                               std::vector<int>* moved_faces, RefinedCutCost* cut_cost) {
   const bool two_passes = costs.max_distance > 0 && costs.far_distance > costs.max_distance;
+  const StrokeGrid stroke(costs.stroke_lines, costs.stroke_radius);
   bool pressed = false;
-  std::vector<char> refined = refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut,
+  std::vector<char> refined = refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, stroke, near_cut,
                                           moved_faces, false, two_passes ? &pressed : nullptr, cut_cost);
   if (!pressed) return refined;
-  return refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, near_cut, moved_faces, true, nullptr,
-                     cut_cost);
+  return refine_pass(mesh, geometry, field, segment_faces, part, lo, hi, costs, stroke, near_cut, moved_faces, true,
+                     nullptr, cut_cost);
 }
 
 std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topology,
