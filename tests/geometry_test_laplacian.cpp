@@ -24,7 +24,7 @@ void expect_positive_finite(const Eigen::VectorXd& w) {
 TEST(EdgeWeights, GeometryAwareFollowsTheFormula) {
   const Mesh mesh = torus(1.0, 0.6, 96, 32);
   const MeshGeometry g = compute_geometry(mesh);
-  const Eigen::VectorXd w = edge_weights(mesh, g);
+  const Eigen::VectorXd w = edge_weights(mesh, g, WeightScheme::GeometryAware);
   const auto& edges = g.topology.edges;
   ASSERT_EQ(w.size(), edges.rows());
   expect_positive_finite(w);
@@ -52,8 +52,58 @@ TEST(EdgeWeights, GeometryAwareFollowsTheFormula) {
 TEST(EdgeWeights, GeometryAwareOnAFlatGridIsOne) {
   // All normals agree: avg alpha = 0, every alpha term 0, nothing concave: w = 1.
   const Mesh mesh = grid_surface(6, 1.0, nullptr);
-  const Eigen::VectorXd w = edge_weights(mesh, compute_geometry(mesh));
+  const Eigen::VectorXd w = edge_weights(mesh, compute_geometry(mesh), WeightScheme::GeometryAware);
   EXPECT_EQ(w, Eigen::VectorXd::Ones(w.size()));
+}
+
+TEST(EdgeWeights, TheDefaultIsTheGeometryAwareFactorTimesTheCotangentWeightOverItsMean) {
+  const Mesh mesh = torus(1.0, 0.6, 96, 32);
+  const MeshGeometry g = compute_geometry(mesh);
+  const Eigen::VectorXd w = edge_weights(mesh, g);
+  const Eigen::VectorXd paper = edge_weights(mesh, g, WeightScheme::GeometryAware);
+  const Eigen::VectorXd cotangent = edge_weights(mesh, g, WeightScheme::Cotangent);
+  ASSERT_EQ(w.size(), paper.size());
+  expect_positive_finite(w);
+  const double mean = cotangent.mean();
+  for (Eigen::Index e = 0; e < w.size(); ++e)
+    ASSERT_NEAR(w[e], paper[e] * cotangent[e] / mean, 1e-14 * w[e]) << "edge " << e;
+  // The concave factor survives the product: the inner equator's edges stay the light ones.
+  double concave_sum = 0, convex_sum = 0;
+  int concave_count = 0, convex_count = 0;
+  for (Eigen::Index e = 0; e < w.size(); ++e) {
+    const bool concave = g.concave[g.topology.edges(e, 0)] || g.concave[g.topology.edges(e, 1)];
+    (concave ? concave_sum : convex_sum) += w[e];
+    ++(concave ? concave_count : convex_count);
+  }
+  ASSERT_GT(concave_count, 0);
+  EXPECT_LT(concave_sum / concave_count, 0.3 * convex_sum / convex_count);
+}
+
+TEST(EdgeWeights, TheDefaultKeepsALinearFunctionHarmonicOnAnUnevenFlatMesh) {
+  // On a flat mesh the geometry-aware factor is 1, so the default weights are the cotangent
+  // ones over their mean: x and y stay harmonic however uneven the (acute) triangles, which
+  // the paper's weights (one per edge) do not keep.
+  const int n = 9;
+  Mesh mesh = grid_surface(n, 1.0, nullptr);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.015, 0.015);  // spacing 0.125
+  for (int v = 0; v < mesh.vertex_count(); ++v) {                // sheared to equilateral triangles, then jittered
+    const double x = mesh.V(v, 0), y = mesh.V(v, 1);
+    mesh.V.row(v) = Eigen::RowVector3d(x - 0.5 * y + jitter(rng), std::sqrt(3.0) / 2 * y + jitter(rng), 0);
+  }
+  const MeshGeometry g = compute_geometry(mesh);
+  ASSERT_EQ(std::count(g.concave.begin(), g.concave.end(), 1), 0);
+  const Eigen::VectorXd f = 2.0 * mesh.V.col(0) - 3.0 * mesh.V.col(1);
+  const Eigen::VectorXd Lf = laplacian(mesh.vertex_count(), g.topology.edges, edge_weights(mesh, g)) * f;
+  const Eigen::VectorXd Lf_paper =
+      laplacian(mesh.vertex_count(), g.topology.edges, edge_weights(mesh, g, WeightScheme::GeometryAware)) * f;
+  double paper_residual = 0;
+  for (int j = 1; j + 1 < n; ++j)
+    for (int i = 1; i + 1 < n; ++i) {
+      EXPECT_NEAR(Lf[j * n + i], 0.0, 1e-12);
+      paper_residual = std::max(paper_residual, std::abs(Lf_paper[j * n + i]));
+    }
+  EXPECT_GT(paper_residual, 1e-3);
 }
 
 TEST(EdgeWeights, UniformIsOne) {
@@ -112,7 +162,8 @@ TEST(EdgeWeights, CotangentLaplacianIsExactOnLinearFunctions) {
 TEST(Laplacian, SymmetricRowsSumToZeroDiagonalIsTheWeightSum) {
   const Mesh mesh = torus(1.0, 0.6, 48, 16);
   const MeshGeometry g = compute_geometry(mesh);
-  for (WeightScheme scheme : {WeightScheme::GeometryAware, WeightScheme::Uniform, WeightScheme::Cotangent}) {
+  for (WeightScheme scheme : {WeightScheme::GeometryAwareCotangent, WeightScheme::GeometryAware, WeightScheme::Uniform,
+                              WeightScheme::Cotangent}) {
     const Eigen::VectorXd w = edge_weights(mesh, g, scheme);
     expect_positive_finite(w);
     const Eigen::SparseMatrix<double> L = laplacian(mesh.vertex_count(), g.topology.edges, w);

@@ -23,7 +23,7 @@ namespace icutter {
 struct EvalMethod {
   std::string name;
   std::string description;
-  WeightScheme weights = WeightScheme::GeometryAware;           // precomputed: one session per scheme
+  WeightScheme weights = WeightScheme::GeometryAwareCotangent;  // precomputed: one session per scheme
   ConcavityRule concavity = ConcavityRule::StrongMinCurvature;  // precomputed too
   FieldMethod field = FieldMethod::Fast;
   CutOptions cut;

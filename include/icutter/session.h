@@ -20,7 +20,7 @@
 namespace icutter {
 
 struct SessionOptions {
-  WeightScheme weights = WeightScheme::GeometryAware;
+  WeightScheme weights = WeightScheme::GeometryAwareCotangent;
   ConcavityRule concavity = ConcavityRule::StrongMinCurvature;
   SamplingOptions sampling;
   CutOptions cut;

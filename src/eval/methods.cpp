@@ -42,6 +42,8 @@ const MethodTable& methods() {
         });
     add("uniform", "uniform edge weights", [](EvalMethod& x) { x.weights = WeightScheme::Uniform; });
     add("cotangent", "cotangent edge weights", [](EvalMethod& x) { x.weights = WeightScheme::Cotangent; });
+    add("weights-paper", "[choice] the paper's geometry-aware weights, without the cotangent factor",
+        [](EvalMethod& x) { x.weights = WeightScheme::GeometryAware; });
     add("region-most-foreground", "[choice] region rule MostForeground",
         [](EvalMethod& x) { x.cut.region_rule = RegionRule::MostForeground; });
     add("region-separates-pairs", "[choice] region rule SeparatesMostPairs",

@@ -56,6 +56,12 @@ Eigen::VectorXd cotangent_weights(const Mesh& mesh, const MeshGeometry& geometry
 
 Eigen::VectorXd edge_weights(const Mesh& mesh, const MeshGeometry& geometry, WeightScheme scheme) {
   switch (scheme) {
+    case WeightScheme::GeometryAwareCotangent: {
+      Eigen::VectorXd weights = geometry_aware_weights(geometry);
+      const Eigen::VectorXd cotangent = cotangent_weights(mesh, geometry);
+      if (cotangent.size() > 0) weights.array() *= cotangent.array() / cotangent.mean();
+      return weights;
+    }
     case WeightScheme::GeometryAware:
       return geometry_aware_weights(geometry);
     case WeightScheme::Uniform:
