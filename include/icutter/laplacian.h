@@ -26,8 +26,8 @@ enum class WeightScheme {
 // all normals agree (avg alpha = 0) every alpha term is 0.
 // Cotangent: (cot a + cot b) / 2 over the non-degenerate faces sharing the edge (one term
 // on a boundary), then raised to at least 1e-8 * (mean of the positive weights).
-// GeometryAwareCotangent: the two products, the cotangent weights divided by their mean
-// (so a weight stays near the paper's scale, 0.1 to 1, on a mesh of even triangles).
+// GeometryAwareCotangent: GeometryAware's weight times Cotangent's over the mean of all
+// Cotangent's (so a weight keeps about the paper's scale on a mesh of even triangles).
 Eigen::VectorXd edge_weights(const Mesh& mesh, const MeshGeometry& geometry,
                              WeightScheme scheme = WeightScheme::GeometryAwareCotangent);
 
