@@ -21,6 +21,29 @@ void expect_positive_finite(const Eigen::VectorXd& w) {
   }
 }
 
+// The n x n grid sheared into equilateral triangles (spacing 0.125 for n = 9), each vertex
+// then moved by up to `jitter` in x and y: a flat mesh of uneven acute triangles.
+Mesh jittered_equilateral_grid(int n, double jitter, unsigned seed) {
+  Mesh mesh = grid_surface(n, 1.0, nullptr);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> offset(-jitter, jitter);
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const double x = mesh.V(v, 0), y = mesh.V(v, 1);
+    mesh.V.row(v) = Eigen::RowVector3d(x - 0.5 * y + offset(rng), std::sqrt(3.0) / 2 * y + offset(rng), 0);
+  }
+  return mesh;
+}
+
+// max |(L f)_i| over the interior vertices of such a grid, f = 2x - 3y + 0.5 (linear).
+double interior_linear_residual(const Mesh& mesh, const MeshGeometry& g, const Eigen::VectorXd& w, int n) {
+  const Eigen::VectorXd f = 2.0 * mesh.V.col(0) - 3.0 * mesh.V.col(1) + Eigen::VectorXd::Constant(n * n, 0.5);
+  const Eigen::VectorXd Lf = laplacian(mesh.vertex_count(), g.topology.edges, w) * f;
+  double residual = 0;
+  for (int j = 1; j + 1 < n; ++j)
+    for (int i = 1; i + 1 < n; ++i) residual = std::max(residual, std::abs(Lf[j * n + i]));
+  return residual;
+}
+
 TEST(EdgeWeights, GeometryAwareFollowsTheFormula) {
   const Mesh mesh = torus(1.0, 0.6, 96, 32);
   const MeshGeometry g = compute_geometry(mesh);
@@ -84,26 +107,11 @@ TEST(EdgeWeights, TheDefaultKeepsALinearFunctionHarmonicOnAnUnevenFlatMesh) {
   // ones over their mean: x and y stay harmonic however uneven the (acute) triangles, which
   // the paper's weights (one per edge) do not keep.
   const int n = 9;
-  Mesh mesh = grid_surface(n, 1.0, nullptr);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> jitter(-0.015, 0.015);  // spacing 0.125
-  for (int v = 0; v < mesh.vertex_count(); ++v) {                // sheared to equilateral triangles, then jittered
-    const double x = mesh.V(v, 0), y = mesh.V(v, 1);
-    mesh.V.row(v) = Eigen::RowVector3d(x - 0.5 * y + jitter(rng), std::sqrt(3.0) / 2 * y + jitter(rng), 0);
-  }
+  const Mesh mesh = jittered_equilateral_grid(n, 0.015, 5);
   const MeshGeometry g = compute_geometry(mesh);
   ASSERT_EQ(std::count(g.concave.begin(), g.concave.end(), 1), 0);
-  const Eigen::VectorXd f = 2.0 * mesh.V.col(0) - 3.0 * mesh.V.col(1);
-  const Eigen::VectorXd Lf = laplacian(mesh.vertex_count(), g.topology.edges, edge_weights(mesh, g)) * f;
-  const Eigen::VectorXd Lf_paper =
-      laplacian(mesh.vertex_count(), g.topology.edges, edge_weights(mesh, g, WeightScheme::GeometryAware)) * f;
-  double paper_residual = 0;
-  for (int j = 1; j + 1 < n; ++j)
-    for (int i = 1; i + 1 < n; ++i) {
-      EXPECT_NEAR(Lf[j * n + i], 0.0, 1e-12);
-      paper_residual = std::max(paper_residual, std::abs(Lf_paper[j * n + i]));
-    }
-  EXPECT_GT(paper_residual, 1e-3);
+  EXPECT_LT(interior_linear_residual(mesh, g, edge_weights(mesh, g), n), 1e-12);
+  EXPECT_GT(interior_linear_residual(mesh, g, edge_weights(mesh, g, WeightScheme::GeometryAware), n), 1e-3);
 }
 
 TEST(EdgeWeights, UniformIsOne) {
@@ -142,21 +150,11 @@ TEST(EdgeWeights, CotangentLaplacianIsExactOnLinearFunctions) {
   // Linear precision on a flat mesh with acute triangles (no weight clamped): (L f)_i = 0 at
   // interior vertices. The grid sheared into equilateral triangles, then jittered.
   const int n = 9;
-  Mesh mesh = grid_surface(n, 1.0, nullptr);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> jitter(-0.01, 0.01);  // spacing 0.125
-  for (int v = 0; v < mesh.vertex_count(); ++v) {
-    const double x = mesh.V(v, 0), y = mesh.V(v, 1);
-    mesh.V.row(v) = Eigen::RowVector3d(x - 0.5 * y + jitter(rng), std::sqrt(3.0) / 2 * y + jitter(rng), 0);
-  }
+  const Mesh mesh = jittered_equilateral_grid(n, 0.01, 3);
   const MeshGeometry g = compute_geometry(mesh);
   const Eigen::VectorXd w = edge_weights(mesh, g, WeightScheme::Cotangent);
   ASSERT_GT(w.minCoeff(), 0.1);  // cot(60 deg) / 2 = 0.29 on the boundary, less jitter: nothing clamped
-  const Eigen::SparseMatrix<double> L = laplacian(mesh.vertex_count(), g.topology.edges, w);
-  const Eigen::VectorXd f = 2.0 * mesh.V.col(0) - 3.0 * mesh.V.col(1) + Eigen::VectorXd::Constant(n * n, 0.5);
-  const Eigen::VectorXd Lf = L * f;
-  for (int j = 1; j + 1 < n; ++j)
-    for (int i = 1; i + 1 < n; ++i) EXPECT_NEAR(Lf[j * n + i], 0.0, 1e-12);
+  EXPECT_LT(interior_linear_residual(mesh, g, w, n), 1e-12);
 }
 
 TEST(Laplacian, SymmetricRowsSumToZeroDiagonalIsTheWeightSum) {
