@@ -364,10 +364,10 @@ TEST(Refine, BehindTheStrokeTheCutStaysInThePlaneOfTheDrawnCut) {
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), free_lower);
 }
 
-// The plane of a half loop drawn round a tube along z (points at z = 1, x >= 0) with pairs
+// The plane of a half loop drawn round a tube along z (points at z = 1, x >= 0) with steps
 // across it along z: the plane z = 1. A straight stroke has no plane of its own, so the
-// pairs give it. Pairs along the stroke, pairs that cancel, or fewer than two points: none.
-TEST(StrokePlane, HoldsTheStrokeAndCrossesItAlongThePairs) {
+// steps give it. Steps along the stroke, steps that cancel, or fewer than two points: none.
+TEST(StrokePlane, HoldsTheStrokeAndCrossesItAlongTheSteps) {
   Mesh mesh;
   mesh.V.resize(6, 3);
   mesh.V << 0, 0, 0.8, 0, 0, 1.2, 1, 0, 0.8, 1, 0, 1.2, 0, 1, 1, 0, 2, 1;
@@ -377,23 +377,46 @@ TEST(StrokePlane, HoldsTheStrokeAndCrossesItAlongThePairs) {
     const double a = M_PI * (k / 8.0 - 0.5);
     arc[0].push_back({std::cos(a), std::sin(a), 1.0});
   }
-  const std::vector<VertexPair> across = {{1, 0, 1.0}, {3, 2, 1.0}};
+  const std::vector<std::pair<int, int>> across = {{0, 1}, {2, 3}};
   Eigen::Vector3d point, normal;
   ASSERT_TRUE(stroke_plane(mesh, arc, across, point, normal));
   EXPECT_NEAR(point.z(), 1.0, 1e-12);
   EXPECT_NEAR(std::abs(normal.z()), 1.0, 1e-9);
-  EXPECT_GT(normal.z(), 0);  // from T_b to T_f
+  EXPECT_GT(normal.z(), 0);  // the steps' way
   const std::vector<std::vector<Eigen::Vector3d>> straight = {{{0, -1, 1}, {0, 0, 1}}, {{0, 1, 1}}};
   ASSERT_TRUE(stroke_plane(mesh, straight, across, point, normal));
   EXPECT_NEAR(normal.z(), 1.0, 1e-9);
   EXPECT_NEAR(point.y(), 0.0, 1e-12);
-  const std::vector<VertexPair> along = {{5, 4, 1.0}}, cancelling = {{1, 0, 1.0}, {0, 1, 1.0}};
+  const std::vector<std::pair<int, int>> along = {{4, 5}}, cancelling = {{0, 1}, {1, 0}};
   EXPECT_FALSE(stroke_plane(mesh, straight, along, point, normal));
   EXPECT_FALSE(stroke_plane(mesh, straight, cancelling, point, normal));
   EXPECT_FALSE(stroke_plane(mesh, {{{0, 0, 1}}}, across, point, normal));
   EXPECT_FALSE(stroke_plane(mesh, {{{0, 0, 1}, {0, 0, 1}}}, across, point, normal));  // one point twice
   const double nan = std::nan("");
   EXPECT_FALSE(stroke_plane(mesh, {{{nan, 0, 1}, {0, 0, 1}}}, across, point, normal));
+  const std::vector<std::pair<int, int>> out_of_range = {{-1, 1}, {0, 6}};
+  EXPECT_FALSE(stroke_plane(mesh, straight, out_of_range, point, normal));
+}
+
+// A straight stroke along the rim of a cap (the edge y = 0, z = 0 between a cap face z = 0,
+// y < 0, and a cylinder wall y = 0, z < 0): the step into the rest runs down the wall and
+// gives the cap's own plane z = 0, as CutPlaneNormal::IntoRest asks; T_b -> T_f (stop 26's
+// AcrossPairs) leans 45 degrees between the wall and the face.
+TEST(StrokePlane, AStepIntoTheRestAtARimGivesTheCapsPlane) {
+  Mesh mesh;
+  mesh.V.resize(9, 3);
+  // Stroke points T_i on the rim, T_f on the cap face, T_b down the wall.
+  mesh.V << -1, 0, 0, 0, 0, 0, 1, 0, 0, -1, -0.5, 0, 0, -0.5, 0, 1, -0.5, 0, -1, 0, -0.5, 0, 0, -0.5, 1, 0, -0.5;
+  mesh.F.resize(0, 3);
+  const std::vector<std::vector<Eigen::Vector3d>> rim = {{{-1, 0, 0}, {0, 0, 0}, {1, 0, 0}}};
+  std::vector<std::pair<int, int>> into_rest, across;
+  for (int k = 0; k < 3; ++k) into_rest.emplace_back(k, 6 + k), across.emplace_back(6 + k, 3 + k);
+  Eigen::Vector3d point, normal;
+  ASSERT_TRUE(stroke_plane(mesh, rim, into_rest, point, normal));
+  EXPECT_NEAR(std::abs(normal.z()), 1.0, 1e-9);
+  ASSERT_TRUE(stroke_plane(mesh, rim, across, point, normal));
+  EXPECT_NEAR(std::abs(normal.z()), std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(std::abs(normal.y()), std::sqrt(0.5), 1e-9);
 }
 
 // Regression (stop 14): on a tilted plane 1 - cos between face normals is rounding (1e-16),

@@ -96,6 +96,24 @@ TEST_F(DemoTest, AStrokeDrawnTheOtherWayRoundIsTurned) {
   }
 }
 
+// The direction a stroke is drawn in sets which side holds its T_f, and nothing else: the
+// same stroke drawn backwards gives the same cut (the drawn cut's plane faces into the
+// rest's side the candidate makes, CutPlaneNormal::IntoRest, not along T_f).
+TEST_F(DemoTest, AStrokeDrawnBackwardsGivesTheSameCut) {
+  CutSession session(demo_->mesh);
+  for (std::size_t c = 0; c < demo_->cuts.cuts.size(); ++c) {
+    CutRequest forward = to_request(demo_->cuts.cuts[c]), backward = forward;
+    for (Stroke& stroke : backward.strokes) std::reverse(stroke.begin(), stroke.end());
+    const CutResult a = session.cut(forward), b = session.cut(backward);
+    std::vector<int> labels_a(demo_->mesh.face_count(), 0), labels_b = labels_a;
+    for (int t : a.part_triangles) labels_a[t] = 1;
+    for (int t : b.part_triangles) labels_b[t] = 1;
+    // Measured: 0.991-0.999 (the samples are spaced from the other end).
+    const double agreement = iou(labels_b, 1, labels_a, 1);
+    EXPECT_GT(agreement, 0.97) << "cut " << c << ": IoU " << agreement;
+  }
+}
+
 // A refining stroke drawn after turning the model: the second half of each junction's
 // stroke is seen from 35 degrees further round (its surface points projected into that
 // view, and drawn the other way round), with that view as its stroke camera. The cut is

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "icutter/field.h"
@@ -46,6 +47,19 @@ enum class CutSides {
                    // part of the segment outside the region) that holds most T_b; the other
                    // pieces stay with the region. A band around a tube, or a body with
                    // several limbs outside it, then cuts where the stroke is only.
+};
+
+// Which way the plane of the drawn cut (stroke_plane) faces: its normal is the mean unit
+// step of these, less its part along the stroke. [choice]
+enum class CutPlaneNormal {
+  // From each used stroke point T_i to its pair's point on the rest's side (T_b, or T_f when
+  // the part is the T_b side), per candidate. At a rim the rest's surface runs on across
+  // the cut (down a bearing's cylinder from its cap's edge), while the step into the part
+  // runs over the part's face; T_b -> T_f leans halfway between the two. Measured
+  // (docs/benchmark-history.md, stop 27): +38 strokes on seed 1 (+38 and +58 on seeds 2, 3) against
+  // AcrossPairs; the step into the part gains nothing.
+  IntoRest,
+  AcrossPairs,  // T_b -> T_f of each pair (stop 26's; eval method plane-across-pairs)
 };
 
 struct CutOptions {
@@ -115,6 +129,7 @@ struct CutOptions {
   // the same distance): RefineCosts::plane_pull, plane_radius. 0: no such pull. [choice]
   double refine_plane_pull = 0.3;
   double refine_plane_radius = 1;
+  CutPlaneNormal refine_plane_normal = CutPlaneNormal::IntoRest;
   // A balloon force on the part (RefineCosts::balloon = this / the same distance): a minimum
   // cut is biased to the shortest loop, which on a part that tapers away from the body lies
   // toward its tip, and the cuts' misses were mostly too small (docs/benchmark-history.md, stop
@@ -239,13 +254,15 @@ struct RefineCosts {
 };
 
 // The plane of the drawn cut, for RefineCosts: through the stroke lines' centroid, holding
-// their main direction (the points' principal axis), with the normal the pairs' mean unit
-// T_b -> T_f direction less its part along that axis (the way across the cut: along a
-// limb's axis). The pairs fix the plane where the lines alone do not (a straight stroke).
-// Returns false (and sets nothing) for fewer than two distinct finite points, or when the
-// pairs' directions cancel out or run along the stroke.
+// their main direction (the points' principal axis), with the normal the steps' mean unit
+// direction less its part along that axis (the way across the cut: along a limb's axis).
+// steps: (from, to) vertex indices, such as a stroke point and its pair's point on one side
+// (CutPlaneNormal); out-of-range indices and zero steps are skipped. The steps fix the plane
+// where the lines alone do not (a straight stroke). Returns false (and sets nothing) for
+// fewer than two distinct finite points, or when the steps cancel out or run along the
+// stroke.
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
-                  const std::vector<VertexPair>& pairs, Eigen::Vector3d& point, Eigen::Vector3d& normal);
+                  const std::vector<std::pair<int, int>>& steps, Eigen::Vector3d& point, Eigen::Vector3d& normal);
 
 // What a refined cut costs: the sum of RefineCosts' cost over the mesh edges it runs along
 // between faces of the band (and from them to fixed faces), and their length (both with

@@ -433,7 +433,7 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
 }  // namespace
 
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
-                  const std::vector<VertexPair>& pairs, Eigen::Vector3d& point, Eigen::Vector3d& normal) {
+                  const std::vector<std::pair<int, int>>& steps, Eigen::Vector3d& point, Eigen::Vector3d& normal) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   int count = 0;
   for (const std::vector<Eigen::Vector3d>& line : stroke_lines)
@@ -449,16 +449,14 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
   const Eigen::Vector3d along = eigen.eigenvectors().col(2);  // the largest eigenvalue's
   Eigen::Vector3d across = Eigen::Vector3d::Zero();
-  for (const VertexPair& pair : pairs) {
-    if (pair.foreground < 0 || pair.background < 0 || pair.foreground >= mesh.vertex_count() ||
-        pair.background >= mesh.vertex_count())
-      continue;
-    const Eigen::Vector3d d = (mesh.V.row(pair.foreground) - mesh.V.row(pair.background)).transpose();
+  for (const auto& [from, to] : steps) {
+    if (from < 0 || to < 0 || from >= mesh.vertex_count() || to >= mesh.vertex_count()) continue;
+    const Eigen::Vector3d d = (mesh.V.row(to) - mesh.V.row(from)).transpose();
     if (const double length = d.norm(); length > 0 && std::isfinite(length)) across += d / length;
   }
   across -= across.dot(along) * along;
-  // Cancelled out: less than a thousandth of the pairs' directions agree across the stroke.
-  if (!(across.norm() > 1e-3 * std::max<std::size_t>(1, pairs.size()))) return false;
+  // Cancelled out: less than a thousandth of the steps' directions agree across the stroke.
+  if (!(across.norm() > 1e-3 * std::max<std::size_t>(1, steps.size()))) return false;
   point = centre;
   normal = across.normalized();
   return true;

@@ -386,10 +386,16 @@ RefineCosts CutSession::refine_costs(const CutResult& result, const std::vector<
   costs.max_distance = options.refine_reach * pair_distance;
   costs.far_distance = options.refine_far_reach * pair_distance;
   if (pair_distance > 0) costs.balloon = options.refine_balloon / pair_distance;
-  if (options.refine_plane_pull > 0 &&
-      stroke_plane(mesh_, costs.stroke_lines, result.pairs, costs.plane_point, costs.plane_normal)) {
+  // The plane into the rest depends on which side a candidate makes the part: refine sets
+  // it per candidate.
+  if (options.refine_plane_pull > 0) {
     costs.plane_pull = options.refine_plane_pull;
     costs.plane_radius = options.refine_plane_radius * pair_distance;
+    if (options.refine_plane_normal == CutPlaneNormal::AcrossPairs) {
+      std::vector<std::pair<int, int>> across;
+      for (const VertexPair& pair : result.pairs) across.emplace_back(pair.background, pair.foreground);
+      if (!stroke_plane(mesh_, costs.stroke_lines, across, costs.plane_point, costs.plane_normal)) costs.plane_pull = 0;
+    }
   }
   return costs;
 }
@@ -415,11 +421,23 @@ void CutSession::refine(CutResult& result, const Segment& seg, const RefineCosts
   };
   std::vector<char> unflipped;  // made only for a flipped cut: no copy of #F on every stroke
   if (result.flipped) unflipped = part, other_side(unflipped);
+  // The plane's steps run from each stroke point to its pair's point on the rest's side of
+  // this candidate (unflipped, as the balloon): T_b when the part is the region {F >= value}.
+  RefineCosts sided = costs;
+  if (options_.cut.refine_plane_normal == CutPlaneNormal::IntoRest && costs.plane_pull > 0) {
+    const bool rest_holds_background = result.part_is_region != result.flipped;
+    std::vector<std::pair<int, int>> into_rest;
+    for (const StrokeSample& s : result.samples)
+      if (s.used && s.vertex >= 0)
+        into_rest.emplace_back(s.vertex, rest_holds_background ? s.pair.background : s.pair.foreground);
+    if (!stroke_plane(mesh_, costs.stroke_lines, into_rest, sided.plane_point, sided.plane_normal))
+      sided.plane_pull = 0;
+  }
   std::vector<int> moved;
   RefinedCutCost cut_cost;
   std::vector<char> refined =
       refine_part(mesh_, geometry_, result.field, seg.faces, result.flipped ? unflipped : part, chosen.value - reach,
-                  chosen.value + reach, costs, &near_cut, &moved, &cut_cost);
+                  chosen.value + reach, sided, &near_cut, &moved, &cut_cost);
   result.cut_mean_cost = cut_cost.mean();
   if (result.flipped) other_side(refined);
   if (refined == part) return;
