@@ -137,9 +137,11 @@ class CutSession {
   void cut_best(CutResult& result, const CutRequest& request, const Segment& seg, const RefineCosts* costs,
                 std::chrono::steady_clock::time_point isolines_start) const;
   // What the refined cut costs for this stroke and these pairs (RefineCosts from CutOptions);
-  // stroke_vertices: the used samples' vertices (T_i).
+  // stroke_vertices: the used samples' vertices (T_i). The plane of the drawn cut only for
+  // CutPlaneNormal::AcrossPairs: the one into the rest depends on the candidate.
   RefineCosts refine_costs(const CutResult& result, const std::vector<int>& stroke_vertices) const;
-  // CutOptions::refine_band: the part moved to the cheapest cut near the chosen isoline.
+  // CutOptions::refine_band: the part moved to the cheapest cut near the chosen isoline
+  // (with CutPlaneNormal::IntoRest, the plane made for this candidate's rest).
   void refine(CutResult& result, const Segment& seg, const RefineCosts& costs) const;
 
   Mesh mesh_;
