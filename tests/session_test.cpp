@@ -32,6 +32,13 @@ double iou(const std::vector<int>& labels, int label, const std::vector<int>& tr
   return either ? double(both) / either : 1.0;
 }
 
+// 1 on the cut's part (CutResult::part_triangles), 0 elsewhere: #F.
+std::vector<int> part_labels(const Mesh& mesh, const CutResult& result) {
+  std::vector<int> labels(mesh.face_count(), 0);
+  for (int t : result.part_triangles) labels[t] = 1;
+  return labels;
+}
+
 class DemoTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { demo_ = new DemoShape(demo_shape(96)); }
@@ -86,9 +93,7 @@ TEST_F(DemoTest, AStrokeDrawnTheOtherWayRoundIsTurned) {
     int shared = 0;
     for (int v : foreground_b) shared += foreground_a.count(v);
     EXPECT_GT(shared, 0.7 * foreground_b.size()) << "cut " << c;  // the halves are resampled from either end
-    std::vector<int> labels_a(demo_->mesh.face_count(), 0), labels_b = labels_a;
-    for (int t : a.part_triangles) labels_a[t] = 1;
-    for (int t : b.part_triangles) labels_b[t] = 1;
+    const std::vector<int> labels_a = part_labels(demo_->mesh, a), labels_b = part_labels(demo_->mesh, b);
     EXPECT_GT(iou(labels_b, 1, labels_a, 1), 0.97) << "cut " << c;
     const int part = demo_->cut_part[c];
     EXPECT_NEAR(iou(labels_b, 1, demo_->part_of_face, part), iou(labels_a, 1, demo_->part_of_face, part), 0.02)
@@ -105,9 +110,7 @@ TEST_F(DemoTest, AStrokeDrawnBackwardsGivesTheSameCut) {
     CutRequest forward = to_request(demo_->cuts.cuts[c]), backward = forward;
     for (Stroke& stroke : backward.strokes) std::reverse(stroke.begin(), stroke.end());
     const CutResult a = session.cut(forward), b = session.cut(backward);
-    std::vector<int> labels_a(demo_->mesh.face_count(), 0), labels_b = labels_a;
-    for (int t : a.part_triangles) labels_a[t] = 1;
-    for (int t : b.part_triangles) labels_b[t] = 1;
+    const std::vector<int> labels_a = part_labels(demo_->mesh, a), labels_b = part_labels(demo_->mesh, b);
     // Measured: 0.991-0.999 (the samples are spaced from the other end).
     const double agreement = iou(labels_b, 1, labels_a, 1);
     EXPECT_GT(agreement, 0.97) << "cut " << c << ": IoU " << agreement;
@@ -155,17 +158,14 @@ TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
     two_views.stroke_cameras = {first, second};
     const CutResult a = session.cut(one_view), b = session.cut(two_views);
     EXPECT_EQ(b.turned_strokes, std::vector<int>{1}) << "cut " << c;
-    std::vector<int> labels_a(demo_->mesh.face_count(), 0), labels_b = labels_a;
-    for (int t : a.part_triangles) labels_a[t] = 1;
-    for (int t : b.part_triangles) labels_b[t] = 1;
+    const std::vector<int> labels_a = part_labels(demo_->mesh, a), labels_b = part_labels(demo_->mesh, b);
     EXPECT_GT(iou(labels_b, 1, labels_a, 1), 0.95) << "cut " << c;
     // In the first view only, the far half's pixels miss or land elsewhere.
     CutRequest wrong = two_views;
     wrong.stroke_cameras.clear();
     try {
       const CutResult w = session.cut(wrong);
-      std::vector<int> labels_w(demo_->mesh.face_count(), 0);
-      for (int t : w.part_triangles) labels_w[t] = 1;
+      const std::vector<int> labels_w = part_labels(demo_->mesh, w);
       EXPECT_LT(iou(labels_w, 1, labels_a, 1), iou(labels_b, 1, labels_a, 1)) << "cut " << c;
     } catch (const Error&) {
     }

@@ -244,7 +244,8 @@ CutResult CutSession::cut(const CutRequest& request) {
     }
   }
   // The refined cut's costs depend on the stroke and the pairs, not on the field or the
-  // candidate: made once for every trial of both fields.
+  // candidate: made once for every trial of both fields. Only the plane into the rest
+  // (CutPlaneNormal::IntoRest) depends on the candidate's side; refine fits it per trial.
   std::optional<RefineCosts> costs;
   if (options_.cut.refine_band > 0) costs = refine_costs(result, stroke_vertices);
   const RefineCosts* refine_with = costs ? &*costs : nullptr;
