@@ -419,6 +419,35 @@ TEST(StrokePlane, AStepIntoTheRestAtARimGivesTheCapsPlane) {
   EXPECT_NEAR(std::abs(normal.y()), std::sqrt(0.5), 1e-9);
 }
 
+// Why CutPlaneNormal::IntoStraighterSide faces the plane up a fin standing on a fuselage:
+// steps along a cylinder's axis (a limb, a bearing's shaft) or up a flat plate (the fin)
+// run straight on, bend 0; steps round the cylinder (along the fin's root on the fuselage)
+// bend by sin(half the angle they turn through).
+TEST(StepBend, ZeroAlongACylinderAndAPlateAndSinHalfTheTurnRoundIt) {
+  const int around = 24;
+  const Mesh tube = cylinder(1.0, 4.0, around, 9, false);
+  const MeshGeometry geometry = compute_geometry(tube);
+  std::vector<std::pair<int, int>> along, round;
+  for (int i = 0; i < around; ++i) {
+    along.emplace_back(3 * around + i, 5 * around + i);                 // two rings up, away from the ends
+    round.emplace_back(4 * around + i, 4 * around + (i + 2) % around);  // 30 degrees round
+  }
+  EXPECT_NEAR(step_bend(tube, geometry.normals, along), 0.0, 1e-9);
+  EXPECT_NEAR(step_bend(tube, geometry.normals, round), std::sin(M_PI / 12), 1e-9);
+  // A plate in the plane x = 0, its normals along x: steps within it run straight on.
+  Mesh plate;
+  plate.V.resize(3, 3);
+  plate.V << 0, 0, 0, 0, 0, 1, 0, 1, 1;
+  RowMatrixX3d normals(3, 3);
+  normals << 1, 0, 0, 1, 0, 0, 1, 0, 0;
+  EXPECT_NEAR(step_bend(plate, normals, {{0, 1}, {0, 2}}), 0.0, 1e-12);
+  // A step onto a face turned to meet it counts fully; bad steps are skipped; none left: NaN.
+  normals.row(1) << 0, 0, 1;
+  EXPECT_NEAR(step_bend(plate, normals, {{0, 1}, {0, 0}, {-1, 2}, {0, 7}}), 1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(step_bend(plate, normals, {{1, 1}, {3, 0}})));
+  EXPECT_TRUE(std::isnan(step_bend(plate, normals, {})));
+}
+
 // Regression (stop 14): on a tilted plane 1 - cos between face normals is rounding (1e-16),
 // and divided by its mean it made random edges look like deep creases: the cut wandered.
 TEST(Refine, ATiltedPlaneHasNoCreases) {

@@ -61,10 +61,10 @@ const std::vector<Expectation> kExpected = {
     {"common-3d/ogre.obj", Outcome::Cut, Status::Ok, "124k faces, 44 components, non-manifold vertices, open"},
     {"common-3d/stanford-bunny.obj", Outcome::Cut, Status::Ok, "raw scan: 1,113 unreferenced vertices, 5 holes"},
     {"common-3d/suzanne.obj", Outcome::Cut, Status::Ok, "quads and triangles, 3 components (eyes), open"},
-    {"common-3d/teapot.obj", Outcome::CutRefused, Status::StrokeMissesMesh,
+    {"common-3d/teapot.obj", Outcome::Cut, Status::Ok,
      "4 components, 403 unwelded seam vertices: the seams cut the surface into patches, so the spout's field has no "
-     "isoline and strokes across the body end on other patches (components)",
-     false, "403 vertices lie exactly on another one (unwelded seams cut the surface apart): try --weld on"},
+     "isoline; a stroke across the body ends on other patches (components) until its missing pair points are moved "
+     "in (SamplingOptions::retreat_steps), and then cuts the patch it is on"},
     {"common-3d/teapot.obj", Outcome::Cut, Status::Ok, "welded, the seams close and the spout is cut off", true},
     {"kentechx-hole-filling/LICENSE", Outcome::LoadRefused, Status::UnsupportedFormat, "not a mesh: no extension"},
     {"kentechx-hole-filling/bunny_hole.off", Outcome::Cut, Status::Ok, "several holes"},
@@ -80,8 +80,9 @@ const std::vector<Expectation> kExpected = {
      "the stroke's window misses them"},
     {"kristoffer-dyrkorn-manifold/testdata/nonmanifold/closed_cube.obj", Outcome::Cut, Status::Ok,
      "a closed 12-triangle cube"},
-    {"kristoffer-dyrkorn-manifold/testdata/nonmanifold/disjoint_meshes.obj", Outcome::CutRefused,
-     Status::StrokeMissesMesh, "2 far apart squares of 2 triangles: each stroke's window falls off them"},
+    {"kristoffer-dyrkorn-manifold/testdata/nonmanifold/disjoint_meshes.obj", Outcome::Cut, Status::Ok,
+     "2 far apart squares of 2 triangles: each stroke's window falls off them, until the missing pair points are "
+     "moved in onto a square (SamplingOptions::retreat_steps)"},
     {"kristoffer-dyrkorn-manifold/testdata/nonmanifold/hole.obj", Outcome::Cut, Status::Ok,
      "7 triangles around a hole, 2 non-manifold vertices"},
     {"kristoffer-dyrkorn-manifold/testdata/nonmanifold/overlap.obj", Outcome::Cut, Status::Ok,

@@ -155,6 +155,48 @@ TEST(Sampling, PairsOffTheMeshAreDroppedWithAReason) {
   EXPECT_FALSE(one[0].used);
 }
 
+// Stop 28: a stroke drawn 12 px inside the mesh's right border, where every pair's
+// foreground point (25 px out) misses, is sampled again with the missing points moved in;
+// a stroke whose pairs hit is sampled as before.
+TEST(Sampling, AStrokeWhosePairsAllMissIsSampledAgainWithThePointsMovedIn) {
+  Valley v;
+  const double border_px = v.camera.project({1.0, 0, 0.4})->x();
+  Stroke stroke;
+  for (double py = 150; py <= 250; py += 5) stroke.emplace_back(border_px - 12, py);
+  SamplingOptions never;
+  never.retreat_steps = 0;
+  for (const StrokeSample& s : sample_strokes({stroke}, v.context(), never)) ASSERT_FALSE(s.used);
+  const SamplingOptions options;
+  ASSERT_EQ(options.retreat_steps, 4);
+  const auto samples = sample_strokes({stroke}, v.context(), options);
+  int used = 0;
+  for (const StrokeSample& s : samples) {
+    if (!s.used) continue;
+    ++used;
+    // The point on the border's side moved in to 2/5 or 1/5 of its distance (10 or 5 px,
+    // the border being 12 px away); the other stays where it was.
+    const bool foreground_out = s.foreground_pixel.x() > s.background_pixel.x();
+    const Eigen::Vector2d out = foreground_out ? s.foreground_pixel : s.background_pixel;
+    const Eigen::Vector2d in = foreground_out ? s.background_pixel : s.foreground_pixel;
+    const double d_fb = 5 * s.d_nr;
+    EXPECT_LT((out - s.pixel).norm(), 0.5 * d_fb);
+    EXPECT_GT((out - s.pixel).norm(), 0.1 * d_fb);
+    EXPECT_LT(out.x(), border_px);
+    EXPECT_NEAR((in - s.pixel).norm(), d_fb, 1e-9);
+  }
+  EXPECT_EQ(used, static_cast<int>(samples.size()));
+  // Away from the border every pair hits: the same samples either way.
+  Stroke inside;
+  for (double py = 150; py <= 250; py += 5) inside.emplace_back(v.pixel_of_x(0.3), py);
+  const auto first = sample_strokes({inside}, v.context(), never), second = sample_strokes({inside}, v.context());
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    EXPECT_TRUE(first[i].used);
+    EXPECT_EQ(first[i].pair.foreground, second[i].pair.foreground);
+    EXPECT_EQ(first[i].pair.background, second[i].pair.background);
+  }
+}
+
 // Strokes of one cut drawn either way round, on a tube with rings of 16 vertices: pairs
 // across ring 10 (T_f on ring 11, T_b on ring 9) are the reference; a stroke whose pairs
 // all cross it the other way is turned; one whose pairs cross it half each way is left as

@@ -57,8 +57,16 @@ enum class CutPlaneNormal {
   // the cut (down a bearing's cylinder from its cap's edge), while the step into the part
   // runs over the part's face; T_b -> T_f leans halfway between the two. Measured
   // (docs/benchmark-history.md, stop 27): +38 strokes on seed 1 (+38 and +58 on seeds 2, 3) against
-  // AcrossPairs; the step into the part gains nothing.
+  // AcrossPairs; the step into the part gains nothing. Eval method plane-into-rest.
   IntoRest,
+  // [default] Into the rest as IntoRest, unless the part's side is clearly the straighter
+  // one (its steps' step_bend under CutOptions::refine_plane_bend_share of the rest's):
+  // then from each T_i to its pair's point on the part's side. The plane is a cross-section
+  // of the side that runs straight on across the cut: a bearing's cylinder below its cap's
+  // rim (the rest), but a fin standing on a fuselage (the part: the steps into the rest run
+  // round the fuselage, along the cut, not across it). Measured (docs/benchmark-history.md,
+  // stop 28): +14, +5, +9 strokes on seeds 1-3 against IntoRest, median IoU up on each.
+  IntoStraighterSide,
   AcrossPairs,  // T_b -> T_f of each pair (stop 26's; eval method plane-across-pairs)
 };
 
@@ -129,7 +137,11 @@ struct CutOptions {
   // the same distance): RefineCosts::plane_pull, plane_radius. 0: no such pull. [choice]
   double refine_plane_pull = 0.3;
   double refine_plane_radius = 1;
-  CutPlaneNormal refine_plane_normal = CutPlaneNormal::IntoRest;
+  CutPlaneNormal refine_plane_normal = CutPlaneNormal::IntoStraighterSide;
+  // IntoStraighterSide: the plane faces into the part only where the part's steps bend less
+  // than this share of the rest's (1: whichever bends less; +13, +13, -14 strokes on seeds
+  // 1-3, against +14, +5, +9 with 0.5). [choice]
+  double refine_plane_bend_share = 0.5;
   // A balloon force on the part (RefineCosts::balloon = this / the same distance): a minimum
   // cut is biased to the shortest loop, which on a part that tapers away from the body lies
   // toward its tip, and the cuts' misses were mostly too small (docs/benchmark-history.md, stop
@@ -263,6 +275,14 @@ struct RefineCosts {
 // stroke.
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
                   const std::vector<std::pair<int, int>>& steps, Eigen::Vector3d& point, Eigen::Vector3d& normal);
+
+// How much the surface turns along steps (from, to) of vertex indices, such as each stroke
+// point and its pair's point on one side of the cut: the mean over the steps of
+// |n(to) . unit(to - from)|, n the unit vertex normals (#V by 3). 0 where the surface runs
+// straight on from each step's start (a cylinder along its axis, a flat plate), up to 1
+// where it has turned to face the step (a cap's face beyond its chamfer). Out-of-range
+// indices, zero and non-finite steps are skipped; none left: NaN.
+double step_bend(const Mesh& mesh, const RowMatrixX3d& normals, const std::vector<std::pair<int, int>>& steps);
 
 // What a refined cut costs: the sum of RefineCosts' cost over the mesh edges it runs along
 // between faces of the band (and from them to fixed faces), and their length (both with

@@ -34,6 +34,14 @@ struct SamplingOptions {
   // total length / (max_samples - #strokes) px instead. More strokes than this: TooLarge.
   int max_samples = 2000;
   FeaturePointRule feature_rule = FeaturePointRule::None;
+  // A stroke none of whose samples gives a pair (drawn along a silhouette, or round a box's
+  // top face seen edge-on, so that the points on one side all miss the mesh) is sampled
+  // again, each pair point whose ray misses moved toward its stroke point to k / (this + 1)
+  // of its distance, k = this .. 1, until the ray hits. Only such strokes: moving every
+  // missing point so made 44 fewer of the benchmark's cuts succeed (pairs close to a
+  // silhouette mislead; docs/benchmark-history.md, stop 28), while it rescues some of the
+  // strokes that gave no cut at all. 0: never. [choice]
+  int retreat_steps = 4;
 };
 
 // One sample S_i of a stroke and what it produced.

@@ -462,6 +462,21 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
   return true;
 }
 
+double step_bend(const Mesh& mesh, const RowMatrixX3d& normals, const std::vector<std::pair<int, int>>& steps) {
+  double sum = 0;
+  int count = 0;
+  for (const auto& [from, to] : steps) {
+    if (from < 0 || to < 0 || from >= mesh.vertex_count() || to >= mesh.vertex_count() || to >= normals.rows())
+      continue;
+    const Eigen::Vector3d d = (mesh.V.row(to) - mesh.V.row(from)).transpose();
+    const double length = d.norm();
+    if (!(length > 0) || !std::isfinite(length)) continue;
+    const double bend = std::abs(normals.row(to).dot(d / length));
+    if (std::isfinite(bend)) sum += std::min(bend, 1.0), ++count;
+  }
+  return count > 0 ? sum / count : std::nan("");
+}
+
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,

@@ -423,15 +423,24 @@ void CutSession::refine(CutResult& result, const Segment& seg, const RefineCosts
   std::vector<char> unflipped;  // made only for a flipped cut: no copy of #F on every stroke
   if (result.flipped) unflipped = part, other_side(unflipped);
   // The plane's steps run from each stroke point to its pair's point on the rest's side of
-  // this candidate (unflipped, as the balloon): T_b when the part is the region {F >= value}.
+  // this candidate (unflipped, as the balloon): T_b when the part is the region {F >= value};
+  // with IntoStraighterSide, to the part's side where that bends clearly less.
   RefineCosts sided = costs;
-  if (options_.cut.refine_plane_normal == CutPlaneNormal::IntoRest && costs.plane_pull > 0) {
+  const CutPlaneNormal plane_normal = options_.cut.refine_plane_normal;
+  if (plane_normal != CutPlaneNormal::AcrossPairs && costs.plane_pull > 0) {
     const bool rest_holds_background = result.part_is_region != result.flipped;
-    std::vector<std::pair<int, int>> into_rest;
+    std::vector<std::pair<int, int>> into_rest, into_part;
     for (const StrokeSample& s : result.samples)
-      if (s.used && s.vertex >= 0)
+      if (s.used && s.vertex >= 0) {
         into_rest.emplace_back(s.vertex, rest_holds_background ? s.pair.background : s.pair.foreground);
-    if (!stroke_plane(mesh_, costs.stroke_lines, into_rest, sided.plane_point, sided.plane_normal))
+        into_part.emplace_back(s.vertex, rest_holds_background ? s.pair.foreground : s.pair.background);
+      }
+    const bool into_the_part =  // NaN (no step) compares false: into the rest
+        plane_normal == CutPlaneNormal::IntoStraighterSide &&
+        step_bend(mesh_, geometry_.normals, into_part) <
+            options_.cut.refine_plane_bend_share * step_bend(mesh_, geometry_.normals, into_rest);
+    if (!stroke_plane(mesh_, costs.stroke_lines, into_the_part ? into_part : into_rest, sided.plane_point,
+                      sided.plane_normal))
       sided.plane_pull = 0;
   }
   std::vector<int> moved;

@@ -78,60 +78,76 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
     if (context.stroke_cameras && !context.stroke_cameras->empty()) in_view.camera = &(*context.stroke_cameras)[s];
     const std::vector<Eigen::Vector2d> points = resample_polyline(cleaned[s], spacing);
     const int n = static_cast<int>(points.size());
-    Eigen::Vector2d previous_normal = Eigen::Vector2d::Zero();
-    for (int i = 0; i < n; ++i) {
-      StrokeSample sample;
-      sample.stroke = s;
-      sample.pixel = points[i];
-      if (n < 2) {
-        sample.dropped_because = "the stroke is a single point: it has no direction";
-        samples.push_back(sample);
-        continue;
-      }
-      // N_i: the tangent (central differences) turned by 90 degrees.
-      const Eigen::Vector2d tangent = (points[std::min(i + 1, n - 1)] - points[std::max(i - 1, 0)]).normalized();
-      sample.normal = Eigen::Vector2d(-tangent.y(), tangent.x());
-      // Where the stroke turns back on itself (a scribble back and forth), the tangent
-      // flips: keep the foreground on the same side instead of swapping it at each turn.
-      if (sample.normal.dot(previous_normal) < 0) sample.normal = -sample.normal;
-      if (sample.normal.allFinite() && sample.normal.squaredNorm() > 0.5) previous_normal = sample.normal;
-      const Projection centre = project(in_view, sample.pixel);
-      sample.vertex = centre.vertex;
-      sample.face = centre.face;
-      const bool concave = centre.vertex >= 0 && (*context.concave)[centre.vertex];
-      sample.d_nr = concave ? options.d_nr_concave : options.d_nr_convex;
-      // Feature point: the window sample of least negative kmin; ties go to the smallest |j|.
-      int k = 0;
-      if (options.feature_rule != FeaturePointRule::None) {
-        double best = 0;
-        for (int step = 0; step <= 2 * m; ++step) {
-          const int j = (step % 2 == 1) ? -(step + 1) / 2 : step / 2;  // 0, -1, 1, -2, 2, ...
-          const Projection p = j == 0 ? centre : project(in_view, sample.pixel + j * sample.d_nr * sample.normal);
-          if (p.vertex < 0) continue;
-          const double kmin = (*context.kmin)[p.vertex];
-          if (kmin < best) best = kmin, k = j;
+    const std::size_t first = samples.size();
+    // retreat > 0: a pair point whose ray misses moves toward the stroke point (SamplingOptions).
+    const auto sample_stroke = [&](int retreat) {
+      Eigen::Vector2d previous_normal = Eigen::Vector2d::Zero();
+      for (int i = 0; i < n; ++i) {
+        StrokeSample sample;
+        sample.stroke = s;
+        sample.pixel = points[i];
+        if (n < 2) {
+          sample.dropped_because = "the stroke is a single point: it has no direction";
+          samples.push_back(sample);
+          continue;
         }
+        // N_i: the tangent (central differences) turned by 90 degrees.
+        const Eigen::Vector2d tangent = (points[std::min(i + 1, n - 1)] - points[std::max(i - 1, 0)]).normalized();
+        sample.normal = Eigen::Vector2d(-tangent.y(), tangent.x());
+        // Where the stroke turns back on itself (a scribble back and forth), the tangent
+        // flips: keep the foreground on the same side instead of swapping it at each turn.
+        if (sample.normal.dot(previous_normal) < 0) sample.normal = -sample.normal;
+        if (sample.normal.allFinite() && sample.normal.squaredNorm() > 0.5) previous_normal = sample.normal;
+        const Projection centre = project(in_view, sample.pixel);
+        sample.vertex = centre.vertex;
+        sample.face = centre.face;
+        const bool concave = centre.vertex >= 0 && (*context.concave)[centre.vertex];
+        sample.d_nr = concave ? options.d_nr_concave : options.d_nr_convex;
+        // Feature point: the window sample of least negative kmin; ties go to the smallest |j|.
+        int k = 0;
+        if (options.feature_rule != FeaturePointRule::None) {
+          double best = 0;
+          for (int step = 0; step <= 2 * m; ++step) {
+            const int j = (step % 2 == 1) ? -(step + 1) / 2 : step / 2;  // 0, -1, 1, -2, 2, ...
+            const Projection p = j == 0 ? centre : project(in_view, sample.pixel + j * sample.d_nr * sample.normal);
+            if (p.vertex < 0) continue;
+            const double kmin = (*context.kmin)[p.vertex];
+            if (kmin < best) best = kmin, k = j;
+          }
+        }
+        sample.k = k;
+        const int placed_k = options.feature_rule == FeaturePointRule::WeightOnly ? 0 : k;
+        const Eigen::Vector2d feature = sample.pixel + placed_k * sample.d_nr * sample.normal;
+        const double d_fb = (m + std::abs(placed_k)) * sample.d_nr;
+        sample.foreground_pixel = feature + d_fb * sample.normal;
+        sample.background_pixel = feature - d_fb * sample.normal;
+        Projection f = project(in_view, sample.foreground_pixel);
+        Projection b = project(in_view, sample.background_pixel);
+        if (centre.vertex >= 0)
+          for (int step = retreat; step >= 1 && (f.vertex < 0 || b.vertex < 0); --step) {
+            const double d = d_fb * step / (retreat + 1);
+            if (f.vertex < 0) f = project(in_view, sample.foreground_pixel = feature + d * sample.normal);
+            if (b.vertex < 0) b = project(in_view, sample.background_pixel = feature - d * sample.normal);
+          }
+        sample.pair = {f.vertex, b.vertex, 1.0 / (std::abs(k) * sample.d_nr + 0.1)};
+        if (f.vertex < 0)
+          sample.dropped_because = "the foreground point misses the mesh";
+        else if (b.vertex < 0)
+          sample.dropped_because = "the background point misses the mesh";
+        else if (f.vertex == b.vertex)
+          sample.dropped_because = "the foreground and background points project to the same vertex";
+        else if ((*context.component_of_vertex)[f.vertex] != (*context.component_of_vertex)[b.vertex])
+          sample.dropped_because = "the foreground and background points lie on different components";
+        else
+          sample.used = true;
+        samples.push_back(sample);
       }
-      sample.k = k;
-      const int placed_k = options.feature_rule == FeaturePointRule::WeightOnly ? 0 : k;
-      const Eigen::Vector2d feature = sample.pixel + placed_k * sample.d_nr * sample.normal;
-      const double d_fb = (m + std::abs(placed_k)) * sample.d_nr;
-      sample.foreground_pixel = feature + d_fb * sample.normal;
-      sample.background_pixel = feature - d_fb * sample.normal;
-      const Projection f = project(in_view, sample.foreground_pixel);
-      const Projection b = project(in_view, sample.background_pixel);
-      sample.pair = {f.vertex, b.vertex, 1.0 / (std::abs(k) * sample.d_nr + 0.1)};
-      if (f.vertex < 0)
-        sample.dropped_because = "the foreground point misses the mesh";
-      else if (b.vertex < 0)
-        sample.dropped_because = "the background point misses the mesh";
-      else if (f.vertex == b.vertex)
-        sample.dropped_because = "the foreground and background points project to the same vertex";
-      else if ((*context.component_of_vertex)[f.vertex] != (*context.component_of_vertex)[b.vertex])
-        sample.dropped_because = "the foreground and background points lie on different components";
-      else
-        sample.used = true;
-      samples.push_back(sample);
+    };
+    sample_stroke(0);
+    const auto used = [](const StrokeSample& x) { return x.used; };
+    if (options.retreat_steps > 0 && std::none_of(samples.begin() + first, samples.end(), used)) {
+      samples.resize(first);
+      sample_stroke(options.retreat_steps);
     }
   }
   return samples;

@@ -49,6 +49,10 @@ echo '{"camera": {"width": 100, "height": 100, "eye": [0,0,1], "target": [0,0,1]
 check "degenerate camera" expect_exit 1 "^error: .*camera" -- "$BIN" cut "$MESH" --strokes "$DIR/cam.json"
 echo '{"camera": {"width": 100, "height": 100, "eye": [0,0,30], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40}, "strokes": [[[1,1],[5,1],[9,1]]]}' > "$DIR/miss.json"
 check "stroke off the mesh" expect_exit 1 "^error: cut 1: the stroke does not cross the mesh" -- "$BIN" cut "$MESH" --strokes "$DIR/miss.json"
+# A square of two triangles and a third left unwelded beside it (no soup, so not welded
+# in auto mode): a refused cut says what may help.
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 0 0\nv 2 0 0\nv 1 1 0\nf 1 2 3\nf 1 3 4\nf 5 6 7\n' > "$DIR/seam.obj"
+check "weld hint" expect_exit 1 "^error: cut 1: the stroke does not cross the mesh.*2 vertices lie exactly on another one.*try --weld on \(.*miss.json\)$" -- "$BIN" cut "$DIR/seam.obj" --strokes "$DIR/miss.json"
 check "unwritable output" expect_exit 1 "^error: " -- "$BIN" cut "$MESH" --strokes "$CUTS" --labels /nonexistent/dir/x.seg -q
 check "error is one line" test "$(wc -l < "$DIR/err")" -eq 1
 truncate -s 500M "$DIR/big.obj"  # sparse: the size limit refuses it before reading
