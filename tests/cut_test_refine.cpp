@@ -448,6 +448,33 @@ TEST(StepBend, ZeroAlongACylinderAndAPlateAndSinHalfTheTurnRoundIt) {
   EXPECT_TRUE(std::isnan(step_bend(plate, normals, {})));
 }
 
+TEST(PlaneSide, IntoTheRestUnlessThePartIsClearlyStraighterAndHarderWhereItsSideIsStraight) {
+  const CutOptions options;  // IntoStraighterSide, share 0.5, straight pull 0.5 under bend 0.05
+  ASSERT_EQ(options.refine_plane_normal, CutPlaneNormal::IntoStraighterSide);
+  EXPECT_FALSE(plane_side(0.2, 0.3, 0.3, options).into_part);  // straighter, but not by half
+  EXPECT_TRUE(plane_side(0.1, 0.3, 0.3, options).into_part);
+  EXPECT_DOUBLE_EQ(plane_side(0.1, 0.3, 0.3, options).pull, 0.3);  // neither side straight
+  // A fin on a fuselage: the fin's steps run straight up it; the pull grows by 0.5 x (1 - 0.01 / 0.05).
+  const PlaneSide fin = plane_side(0.01, 0.26, 0.3, options);
+  EXPECT_TRUE(fin.into_part);
+  EXPECT_NEAR(fin.pull, 0.3 + 0.5 * 0.8, 1e-12);
+  // A bearing's shaft below its cap's rim: the rest's side, and at most a pull of 1.
+  const PlaneSide shaft = plane_side(0.7, 0.0, 0.8, options);
+  EXPECT_FALSE(shaft.into_part);
+  EXPECT_DOUBLE_EQ(shaft.pull, 1.0);
+  // No steps: into the rest, the pull as it was.
+  const double nan = std::nan("");
+  EXPECT_FALSE(plane_side(nan, nan, 0.3, options).into_part);
+  EXPECT_DOUBLE_EQ(plane_side(nan, nan, 0.3, options).pull, 0.3);
+  EXPECT_FALSE(plane_side(0.0, nan, 0.3, options).into_part);
+  // IntoRest never faces into the part; without the straight pull the pull stays.
+  CutOptions rest = options;
+  rest.refine_plane_normal = CutPlaneNormal::IntoRest;
+  rest.refine_plane_straight_pull = 0;
+  EXPECT_FALSE(plane_side(0.0, 0.5, 0.3, rest).into_part);
+  EXPECT_DOUBLE_EQ(plane_side(0.0, 0.0, 0.3, rest).pull, 0.3);
+}
+
 // Regression (stop 14): on a tilted plane 1 - cos between face normals is rounding (1e-16),
 // and divided by its mean it made random edges look like deep creases: the cut wandered.
 TEST(Refine, ATiltedPlaneHasNoCreases) {

@@ -142,6 +142,13 @@ struct CutOptions {
   // than this share of the rest's (1: whichever bends less; +13, +13, -14 strokes on seeds
   // 1-3, against +14, +5, +9 with 0.5). [choice]
   double refine_plane_bend_share = 0.5;
+  // Where the plane's side runs straight on across the cut (its steps' step_bend b under
+  // refine_plane_straight_bend: a cross-section of a clean cylinder or plate), the plane is
+  // surer: its pull grows by refine_plane_straight_pull x (1 - b / that), to at most 1.
+  // Measured (stop 28): +18, +7, +11 strokes on seeds 1-3, median IoU up on each (a bend
+  // of up to 0.1 or 0.2 gained more strokes and lost median). 0: none. [choice]
+  double refine_plane_straight_pull = 0.5;
+  double refine_plane_straight_bend = 0.05;
   // A balloon force on the part (RefineCosts::balloon = this / the same distance): a minimum
   // cut is biased to the shortest loop, which on a part that tapers away from the body lies
   // toward its tip, and the cuts' misses were mostly too small (docs/benchmark-history.md, stop
@@ -283,6 +290,17 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
 // where it has turned to face the step (a cap's face beyond its chamfer). Out-of-range
 // indices, zero and non-finite steps are skipped; none left: NaN.
 double step_bend(const Mesh& mesh, const RowMatrixX3d& normals, const std::vector<std::pair<int, int>>& steps);
+
+// Which side's steps the plane of the drawn cut faces along (CutOptions::refine_plane_normal
+// IntoRest or IntoStraighterSide), and how hard it pulls: pull, the base plane_pull, raised
+// where that side runs straight on (refine_plane_straight_pull, _bend), to at most 1.
+// part_bend, rest_bend: the step_bend of the steps into the part and into the rest. A NaN
+// bend (no steps) neither wins the side nor raises the pull.
+struct PlaneSide {
+  bool into_part = false;
+  double pull = 0;
+};
+PlaneSide plane_side(double part_bend, double rest_bend, double pull, const CutOptions& options);
 
 // What a refined cut costs: the sum of RefineCosts' cost over the mesh edges it runs along
 // between faces of the band (and from them to fixed faces), and their length (both with

@@ -477,6 +477,19 @@ double step_bend(const Mesh& mesh, const RowMatrixX3d& normals, const std::vecto
   return count > 0 ? sum / count : std::nan("");
 }
 
+PlaneSide plane_side(double part_bend, double rest_bend, double pull, const CutOptions& options) {
+  PlaneSide side;
+  side.into_part = options.refine_plane_normal == CutPlaneNormal::IntoStraighterSide &&
+                   part_bend < options.refine_plane_bend_share * rest_bend;  // false for a NaN
+  const double bend = side.into_part ? part_bend : rest_bend;
+  const double straight = options.refine_plane_straight_bend;
+  side.pull = pull;
+  if (straight > 0 && bend < straight)
+    side.pull =
+        std::min(1.0, pull + std::max(0.0, options.refine_plane_straight_pull) * (1 - std::max(0.0, bend) / straight));
+  return side;
+}
+
 std::vector<char> refine_part(const Mesh& mesh, const MeshGeometry& geometry, const Eigen::VectorXd& field,
                               const std::vector<char>& segment_faces, const std::vector<char>& part, double lo,
                               double hi, const RefineCosts& costs, const std::vector<int>* near_cut,

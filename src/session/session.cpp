@@ -424,7 +424,8 @@ void CutSession::refine(CutResult& result, const Segment& seg, const RefineCosts
   if (result.flipped) unflipped = part, other_side(unflipped);
   // The plane's steps run from each stroke point to its pair's point on the rest's side of
   // this candidate (unflipped, as the balloon): T_b when the part is the region {F >= value};
-  // with IntoStraighterSide, to the part's side where that bends clearly less.
+  // with IntoStraighterSide, to the part's side where that bends clearly less (plane_side,
+  // which also pulls harder where the side runs straight on).
   RefineCosts sided = costs;
   const CutPlaneNormal plane_normal = options_.cut.refine_plane_normal;
   if (plane_normal != CutPlaneNormal::AcrossPairs && costs.plane_pull > 0) {
@@ -435,11 +436,10 @@ void CutSession::refine(CutResult& result, const Segment& seg, const RefineCosts
         into_rest.emplace_back(s.vertex, rest_holds_background ? s.pair.background : s.pair.foreground);
         into_part.emplace_back(s.vertex, rest_holds_background ? s.pair.foreground : s.pair.background);
       }
-    const bool into_the_part =  // NaN (no step) compares false: into the rest
-        plane_normal == CutPlaneNormal::IntoStraighterSide &&
-        step_bend(mesh_, geometry_.normals, into_part) <
-            options_.cut.refine_plane_bend_share * step_bend(mesh_, geometry_.normals, into_rest);
-    if (!stroke_plane(mesh_, costs.stroke_lines, into_the_part ? into_part : into_rest, sided.plane_point,
+    const PlaneSide side = plane_side(step_bend(mesh_, geometry_.normals, into_part),
+                                      step_bend(mesh_, geometry_.normals, into_rest), costs.plane_pull, options_.cut);
+    sided.plane_pull = side.pull;
+    if (!stroke_plane(mesh_, costs.stroke_lines, side.into_part ? into_part : into_rest, sided.plane_point,
                       sided.plane_normal))
       sided.plane_pull = 0;
   }
