@@ -38,9 +38,9 @@ struct SamplingOptions {
   // top face seen edge-on, so that the points on one side all miss the mesh) is sampled
   // again, each pair point whose ray misses moved toward its stroke point to k / (this + 1)
   // of its distance, k = this .. 1, until the ray hits. Only such strokes: moving every
-  // missing point so made 44 fewer of the benchmark's cuts succeed (pairs close to a
-  // silhouette mislead; docs/benchmark-history.md, stop 28), while it rescues some of the
-  // strokes that gave no cut at all. 0: never. [choice]
+  // missing point so made 44 (2 steps) and 84 (4 steps) fewer of the benchmark's cuts
+  // succeed (pairs close to a silhouette mislead; docs/benchmark-history.md, stop 28),
+  // while this way 35 of the 44 strokes that gave no cut now give one. 0: never. [choice]
   int retreat_steps = 4;
 };
 
