@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 // Boost's max-flow trips GCC 12's -Wmaybe-uninitialized inside its own iterators.
 #pragma GCC diagnostic push
@@ -430,6 +431,16 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
   return refined;
 }
 
+// The unit direction of the step from vertex `from` to `to`, for stroke_plane and
+// step_bend; nullopt for an index outside the mesh or a zero or non-finite step.
+std::optional<Eigen::Vector3d> unit_step(const Mesh& mesh, int from, int to) {
+  if (from < 0 || to < 0 || from >= mesh.vertex_count() || to >= mesh.vertex_count()) return std::nullopt;
+  const Eigen::Vector3d d = (mesh.V.row(to) - mesh.V.row(from)).transpose();
+  const double length = d.norm();
+  if (!(length > 0) || !std::isfinite(length)) return std::nullopt;
+  return d / length;
+}
+
 }  // namespace
 
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
@@ -449,11 +460,8 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
   const Eigen::Vector3d along = eigen.eigenvectors().col(2);  // the largest eigenvalue's
   Eigen::Vector3d across = Eigen::Vector3d::Zero();
-  for (const auto& [from, to] : steps) {
-    if (from < 0 || to < 0 || from >= mesh.vertex_count() || to >= mesh.vertex_count()) continue;
-    const Eigen::Vector3d d = (mesh.V.row(to) - mesh.V.row(from)).transpose();
-    if (const double length = d.norm(); length > 0 && std::isfinite(length)) across += d / length;
-  }
+  for (const auto& [from, to] : steps)
+    if (const std::optional<Eigen::Vector3d> d = unit_step(mesh, from, to)) across += *d;
   across -= across.dot(along) * along;
   // Cancelled out: less than a thousandth of the steps' directions agree across the stroke.
   if (!(across.norm() > 1e-3 * std::max<std::size_t>(1, steps.size()))) return false;
@@ -466,12 +474,9 @@ double step_bend(const Mesh& mesh, const RowMatrixX3d& normals, const std::vecto
   double sum = 0;
   int count = 0;
   for (const auto& [from, to] : steps) {
-    if (from < 0 || to < 0 || from >= mesh.vertex_count() || to >= mesh.vertex_count() || to >= normals.rows())
-      continue;
-    const Eigen::Vector3d d = (mesh.V.row(to) - mesh.V.row(from)).transpose();
-    const double length = d.norm();
-    if (!(length > 0) || !std::isfinite(length)) continue;
-    const double bend = std::abs(normals.row(to).dot(d / length));
+    const std::optional<Eigen::Vector3d> d = to < normals.rows() ? unit_step(mesh, from, to) : std::nullopt;
+    if (!d) continue;
+    const double bend = std::abs(normals.row(to).dot(*d));
     if (std::isfinite(bend)) sum += std::min(bend, 1.0), ++count;
   }
   return count > 0 ? sum / count : std::nan("");
