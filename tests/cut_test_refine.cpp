@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 
 #include "icutter/cut.h"
 #include "icutter/isoline.h"
@@ -362,6 +361,44 @@ TEST(Refine, BehindTheStrokeTheCutStaysInThePlaneOfTheDrawnCut) {
   costs.plane_normal = {1, 0, 0};
   costs.plane_pull = 0;
   EXPECT_EQ(refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs), free_lower);
+}
+
+// A flat sheet whose first cut runs at x = 0.1 on the upper half, under a stroke line, and
+// drifts to x = 0.4 on the lower half (a field's isoline behind the part), three columns
+// beyond a reach of 0.07 from the drawn cut's plane x = 0.1. Without the walk the lower half
+// can move at most about the reach; with it (RefineCosts::plane_walk) it walks back to the
+// plane and cuts there, and under the line the cut stays. Without the plane's pull there
+// is no walk.
+TEST(Refine, BehindTheStrokeTheCutWalksToThePlaneBeyondItsReach) {
+  Sheet s([](double, double) { return 0.0; });
+  for (int f = 0; f < s.mesh.face_count(); ++f) s.part[f] = s.centroid_x(f) > (s.centroid_y(f) > 0 ? 0.1 : 0.4);
+  RefineCosts costs;
+  costs.crease_power = CutOptions{}.refine_crease_power;
+  costs.stroke_lines = {{{0.1, 0.3, 0}, {0.1, 1, 0}}};
+  costs.stroke_radius = 0.1;
+  costs.stroke_pull = 0.9;
+  costs.max_distance = 0.07;
+  costs.plane_point = {0.1, 0.6, 0};
+  costs.plane_normal = {1, 0, 0};
+  costs.plane_radius = 0.05;
+  costs.plane_pull = 0.9;
+  const std::vector<char> reach_only = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  costs.plane_walk = true;
+  const std::vector<char> walked = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  int lower = 0, lower_on_plane = 0;
+  for (int f = 0; f < s.mesh.face_count(); ++f) {
+    const double x = s.centroid_x(f), y = s.centroid_y(f);
+    if (y < -0.2 && std::abs(x - 0.4) > 0.17) EXPECT_EQ(reach_only[f], s.part[f]) << "beyond the reach, face " << f;
+    if (y > 0.5) EXPECT_EQ(walked[f], s.part[f]) << "under the stroke, face " << f;
+    if (y < -0.3 && x > -0.2 && x < 0.6) ++lower, lower_on_plane += walked[f] == (x > 0.1);
+  }
+  EXPECT_GT(lower, 0);
+  EXPECT_EQ(lower_on_plane, lower);
+  costs.plane_pull = 0;
+  const std::vector<char> no_pull = refine_part(s.mesh, s.geometry, s.field, s.all, s.part, 0.4, 0.8, costs);
+  for (int f = 0; f < s.mesh.face_count(); ++f)
+    if (s.centroid_y(f) < -0.2 && std::abs(s.centroid_x(f) - 0.4) > 0.17)
+      EXPECT_EQ(no_pull[f], s.part[f]) << "no pull, face " << f;
 }
 
 // The plane of a half loop drawn round a tube along z (points at z = 1, x >= 0) with steps

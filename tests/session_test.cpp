@@ -128,6 +128,8 @@ TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
   SessionOptions options;
   options.cut.naive_candidates = false;
   CutSession session(demo_->mesh, options);
+  options.cut.refine_band = 0;  // the isoline itself is the cut
+  CutSession isolines(demo_->mesh, options);
   for (std::size_t c : {std::size_t(0), std::size_t(2), demo_->cuts.cuts.size() - 1}) {
     const CutSpec& spec = demo_->cuts.cuts[c];
     const Camera& first = spec.camera;
@@ -160,13 +162,15 @@ TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
     EXPECT_EQ(b.turned_strokes, std::vector<int>{1}) << "cut " << c;
     const std::vector<int> labels_a = part_labels(demo_->mesh, a), labels_b = part_labels(demo_->mesh, b);
     EXPECT_GT(iou(labels_b, 1, labels_a, 1), 0.95) << "cut " << c;
-    // In the first view only, the far half's pixels miss or land elsewhere.
+    // In the first view only, the far half's pixels miss or land elsewhere, and the field's
+    // isoline shows it. (The refined cut no longer does: since the walk to the drawn cut's
+    // plane, stop 29, it mends cut 7 to IoU 0.999 either way.)
     CutRequest wrong = two_views;
     wrong.stroke_cameras.clear();
     try {
-      const CutResult w = session.cut(wrong);
-      const std::vector<int> labels_w = part_labels(demo_->mesh, w);
-      EXPECT_LT(iou(labels_w, 1, labels_a, 1), iou(labels_b, 1, labels_a, 1)) << "cut " << c;
+      const CutResult w = isolines.cut(wrong), a_line = isolines.cut(one_view), b_line = isolines.cut(two_views);
+      const std::vector<int> labels_w = part_labels(demo_->mesh, w), line_a = part_labels(demo_->mesh, a_line);
+      EXPECT_LT(iou(labels_w, 1, line_a, 1), iou(part_labels(demo_->mesh, b_line), 1, line_a, 1)) << "cut " << c;
     } catch (const Error&) {
     }
   }

@@ -134,8 +134,10 @@ struct CutOptions {
   double refine_reach = 0.5;           // x the same distance: RefineCosts::max_distance
   double refine_far_reach = 1;         // x the same distance: RefineCosts::far_distance (0: none)
   // Behind the part: the pull to the plane of the drawn cut (stroke_plane) and its radius (x
-  // the same distance): RefineCosts::plane_pull, plane_radius. 0: no such pull. [choice]
-  double refine_plane_pull = 0.3;
+  // the same distance): RefineCosts::plane_pull, plane_radius. 0: no such pull. With the
+  // walk (refine_plane_walk) 0.25 instead of stop 28's 0.3: as many strokes, median IoU
+  // 0.97828 against 0.97814 (seed 1). [choice]
+  double refine_plane_pull = 0.25;
   double refine_plane_radius = 1;
   CutPlaneNormal refine_plane_normal = CutPlaneNormal::IntoStraighterSide;
   // IntoStraighterSide: the plane faces into the part only where the part's steps bend less
@@ -149,6 +151,12 @@ struct CutOptions {
   // of up to 0.1 or 0.2 gained more strokes and lost median). 0: none. [choice]
   double refine_plane_straight_pull = 0.5;
   double refine_plane_straight_bend = 0.05;
+  // RefineCosts::plane_walk: the refined cut may walk toward the plane past its reach.
+  // Measured (stop 29, with the pull 0.25): +22, +16, +24 strokes on seeds 1-3, median IoU
+  // up on each. Freeing also the faces within a quarter of the plane radius gained as much
+  // but a lower median; walking out of the band too lost 98. false: the reach alone
+  // (stop 28's). [choice]
+  bool refine_plane_walk = true;
   // A balloon force on the part (RefineCosts::balloon = this / the same distance): a minimum
   // cut is biased to the shortest loop, which on a part that tapers away from the body lies
   // toward its tip, and the cuts' misses were mostly too small (docs/benchmark-history.md, stop
@@ -265,6 +273,13 @@ struct RefineCosts {
   Eigen::Vector3d plane_point = Eigen::Vector3d::Zero(), plane_normal = Eigen::Vector3d::Zero();
   double plane_radius = 0;
   double plane_pull = 0;  // in [0, 1]
+  // Where the plane pulls (a stroke line's nearness under a half), a face may also be free
+  // beyond max_distance (and far_distance) when it lies nearer the plane, by a hundredth of
+  // plane_radius or more, than the free face it was reached from: behind the part the first
+  // cut can run further from the plane than the reach (round a box's bottom face seen from
+  // a corner: Mech 327_3_2_2, IoU 0 before, 1 now), and the plane could not pull it back.
+  // Faces stay within the band. false: the reach alone.
+  bool plane_walk = false;
   // A free face left on the rest's side costs balloon x its area (per unit of area, in cost
   // per length: a cut that moves a distance s toward the rest on a tube of circumference c
   // gains balloon c s), so that the part does not shrink toward a shorter cut for nothing.

@@ -287,6 +287,13 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
     const double scale = far_ratio > 1 ? 1 + (far_ratio - 1) * (1 - stroke.nearness(origin.back())) : 1.0;
     origin_reach2.push_back(reach2 * scale * scale);
   };
+  // RefineCosts::plane_walk: from a free face at `at` to one at `to`.
+  const bool plane_walk = plane_pull > 0 && costs.plane_walk;
+  auto toward_plane = [&](const Eigen::Vector3d& at, const Eigen::Vector3d& to) {
+    if (!plane_walk || stroke.nearness(to) >= 0.5) return false;
+    return std::abs((to - costs.plane_point).dot(costs.plane_normal)) <
+           std::abs((at - costs.plane_point).dot(costs.plane_normal)) - 0.01 * costs.plane_radius;
+  };
   if (near_cut) {
     for (int f : *near_cut) add_seed(f);
   } else {
@@ -298,7 +305,7 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
       const Eigen::Vector3d from = origin[q];
       const double from_reach2 = origin_reach2[q];
       const Eigen::Vector3d centre = centroid(g);
-      if ((centre - from).squaredNorm() > from_reach2) {
+      if ((centre - from).squaredNorm() > from_reach2 && !toward_plane(free_centroid[q], centre)) {
         if (pressed) beyond[g] = 1;
         return;
       }

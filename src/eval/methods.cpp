@@ -132,9 +132,17 @@ const MethodTable& methods() {
         [](EvalMethod& x) {
           x.cut.refine_plane_normal = CutPlaneNormal::IntoRest;
           x.cut.refine_plane_straight_pull = 0;
+          x.cut.refine_plane_walk = false;
+          x.cut.refine_plane_pull = 0.3;
         });
     add("plane-no-straight-pull", "[choice] the drawn cut's plane pulls alike whether its side runs straight or not",
         [](EvalMethod& x) { x.cut.refine_plane_straight_pull = 0; });
+    add("plane-no-walk",
+        "[choice] the refined cut reaches no farther toward the drawn cut's plane, whose pull is 0.3 (stop 28's)",
+        [](EvalMethod& x) {
+          x.cut.refine_plane_walk = false;
+          x.cut.refine_plane_pull = 0.3;
+        });
     add("plane-across-pairs", "[choice] the drawn cut's plane faces along the pairs' T_b -> T_f (stop 26's)",
         [](EvalMethod& x) { x.cut.refine_plane_normal = CutPlaneNormal::AcrossPairs; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",

@@ -392,6 +392,7 @@ RefineCosts CutSession::refine_costs(const CutResult& result, const std::vector<
   if (options.refine_plane_pull > 0) {
     costs.plane_pull = options.refine_plane_pull;
     costs.plane_radius = options.refine_plane_radius * pair_distance;
+    costs.plane_walk = options.refine_plane_walk;
     if (options.refine_plane_normal == CutPlaneNormal::AcrossPairs) {
       std::vector<std::pair<int, int>> across;
       for (const VertexPair& pair : result.pairs) across.emplace_back(pair.background, pair.foreground);
