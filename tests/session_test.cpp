@@ -167,11 +167,12 @@ TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
     // plane, stop 29, it mends cut 7 to IoU 0.999 either way.)
     CutRequest wrong = two_views;
     wrong.stroke_cameras.clear();
+    const std::vector<int> line_a = part_labels(demo_->mesh, isolines.cut(one_view)),
+                           line_b = part_labels(demo_->mesh, isolines.cut(two_views));
     try {
-      const CutResult w = isolines.cut(wrong), a_line = isolines.cut(one_view), b_line = isolines.cut(two_views);
-      const std::vector<int> labels_w = part_labels(demo_->mesh, w), line_a = part_labels(demo_->mesh, a_line);
-      EXPECT_LT(iou(labels_w, 1, line_a, 1), iou(part_labels(demo_->mesh, b_line), 1, line_a, 1)) << "cut " << c;
-    } catch (const Error&) {
+      const std::vector<int> labels_w = part_labels(demo_->mesh, isolines.cut(wrong));
+      EXPECT_LT(iou(labels_w, 1, line_a, 1), iou(line_b, 1, line_a, 1)) << "cut " << c;
+    } catch (const Error&) {  // no cut at all is as much a sign
     }
   }
 }
