@@ -128,8 +128,8 @@ TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
   SessionOptions options;
   options.cut.naive_candidates = false;
   CutSession session(demo_->mesh, options);
-  options.cut.refine_band = 0;  // the isoline itself is the cut
-  CutSession isolines(demo_->mesh, options);
+  CutOptions isoline_cut = options.cut;  // on the same precomputed mesh (set_cut_options)
+  isoline_cut.refine_band = 0;           // the isoline itself is the cut
   for (std::size_t c : {std::size_t(0), std::size_t(2), demo_->cuts.cuts.size() - 1}) {
     const CutSpec& spec = demo_->cuts.cuts[c];
     const Camera& first = spec.camera;
@@ -167,13 +167,15 @@ TEST_F(DemoTest, AStrokeDrawnInAnotherViewRefinesTheSameCut) {
     // plane, stop 29, it mends cut 7 to IoU 0.999 either way.)
     CutRequest wrong = two_views;
     wrong.stroke_cameras.clear();
-    const std::vector<int> line_a = part_labels(demo_->mesh, isolines.cut(one_view)),
-                           line_b = part_labels(demo_->mesh, isolines.cut(two_views));
+    session.set_cut_options(isoline_cut);
+    const std::vector<int> line_a = part_labels(demo_->mesh, session.cut(one_view)),
+                           line_b = part_labels(demo_->mesh, session.cut(two_views));
     try {
-      const std::vector<int> labels_w = part_labels(demo_->mesh, isolines.cut(wrong));
+      const std::vector<int> labels_w = part_labels(demo_->mesh, session.cut(wrong));
       EXPECT_LT(iou(labels_w, 1, line_a, 1), iou(line_b, 1, line_a, 1)) << "cut " << c;
     } catch (const Error&) {  // no cut at all is as much a sign
     }
+    session.set_cut_options(options.cut);
   }
 }
 

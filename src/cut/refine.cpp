@@ -287,12 +287,14 @@ std::vector<char> refine_pass(const Mesh& mesh, const MeshGeometry& geometry, co
     const double scale = far_ratio > 1 ? 1 + (far_ratio - 1) * (1 - stroke.nearness(origin.back())) : 1.0;
     origin_reach2.push_back(reach2 * scale * scale);
   };
-  // RefineCosts::plane_walk: from a free face at `at` to one at `to`.
+  // RefineCosts::plane_walk: from a free face at `at` to one at `to`, away from the stroke
+  // lines and a hundredth of the plane radius nearer the plane at least.
+  constexpr double walk_below_nearness = 0.5, walk_step_share = 0.01;
   const bool plane_walk = plane_pull > 0 && costs.plane_walk;
   auto toward_plane = [&](const Eigen::Vector3d& at, const Eigen::Vector3d& to) {
-    if (!plane_walk || stroke.nearness(to) >= 0.5) return false;
+    if (!plane_walk || stroke.nearness(to) >= walk_below_nearness) return false;
     return std::abs((to - costs.plane_point).dot(costs.plane_normal)) <
-           std::abs((at - costs.plane_point).dot(costs.plane_normal)) - 0.01 * costs.plane_radius;
+           std::abs((at - costs.plane_point).dot(costs.plane_normal)) - walk_step_share * costs.plane_radius;
   };
   if (near_cut) {
     for (int f : *near_cut) add_seed(f);

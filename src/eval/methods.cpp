@@ -127,22 +127,23 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("refine-no-sharp-convex", "[choice] no convex edge counts as a crease (stop 25's refined cut)",
         [](EvalMethod& x) { x.cut.refine_sharp_convex_deg = 0; });
+    // Before stop 29: the refined cut reached no farther toward the plane, whose pull was 0.3.
+    const auto no_plane_walk = [](EvalMethod& x) {
+      x.cut.refine_plane_walk = false;
+      x.cut.refine_plane_pull = 0.3;
+    };
     add("plane-into-rest",
         "[choice] the drawn cut's plane always faces into the rest, its pull the same everywhere (stop 27's)",
-        [](EvalMethod& x) {
+        [no_plane_walk](EvalMethod& x) {  // a copy: the table outlives this initializer
+          no_plane_walk(x);
           x.cut.refine_plane_normal = CutPlaneNormal::IntoRest;
           x.cut.refine_plane_straight_pull = 0;
-          x.cut.refine_plane_walk = false;
-          x.cut.refine_plane_pull = 0.3;
         });
     add("plane-no-straight-pull", "[choice] the drawn cut's plane pulls alike whether its side runs straight or not",
         [](EvalMethod& x) { x.cut.refine_plane_straight_pull = 0; });
     add("plane-no-walk",
         "[choice] the refined cut reaches no farther toward the drawn cut's plane, whose pull is 0.3 (stop 28's)",
-        [](EvalMethod& x) {
-          x.cut.refine_plane_walk = false;
-          x.cut.refine_plane_pull = 0.3;
-        });
+        no_plane_walk);
     add("plane-across-pairs", "[choice] the drawn cut's plane faces along the pairs' T_b -> T_f (stop 26's)",
         [](EvalMethod& x) { x.cut.refine_plane_normal = CutPlaneNormal::AcrossPairs; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",
