@@ -12,6 +12,7 @@
 #include "icutter/cutfile.h"
 #include "icutter/demo.h"
 #include "icutter/progress.h"
+#include "icutter/shapes.h"
 #include "icutter/simulate.h"
 #include "icutter/status.h"
 
@@ -497,6 +498,33 @@ TEST(CutFile, WrongKeysNameThemselves) {
   CutFile ok =
       parse_cut_file(nlohmann::json::parse(std::string("{") + camera + R"(, "strokes": [], "colour": "red"})"));
   EXPECT_EQ(ok.cuts.size(), 1u);
+}
+
+// Stop 30: a stroke right along the outline of a capped cylinder's top, the cap seen
+// exactly edge-on (PSB Mech 326 and 327 have such strokes round a box's or a cylinder's
+// end): every sample's point above misses. It cuts the cap off instead of failing with
+// StrokeMissesMesh.
+TEST(Outline, AStrokeAlongACapSeenEdgeOnCutsTheCapOff) {
+  const Mesh mesh = subdivide_uniform(cylinder(0.5, 1.0, 48, 12, true), 2);
+  CutSession session(mesh);
+  CutRequest request;
+  request.camera = Camera::look_at(400, 400, {0, -5, 0.5}, {0, 0, 0.5}, {0, 0, 1}, 40);
+  Stroke stroke;
+  for (double x = -0.3; x <= 0.3; x += 0.02)
+    stroke.push_back(*request.camera.project({x, -std::sqrt(0.25 - x * x), 0.49}));
+  request.strokes = {stroke};
+  const CutResult result = session.cut(request);
+  int cap = 0, cap_in_part = 0;
+  std::vector<char> in_part(mesh.face_count(), 0);
+  for (int f : result.part_triangles) in_part[f] = 1;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const bool on_cap = (mesh.V(mesh.F(f, 0), 2) + mesh.V(mesh.F(f, 1), 2) + mesh.V(mesh.F(f, 2), 2)) / 3 > 0.5 - 1e-9;
+    cap += on_cap;
+    cap_in_part += on_cap && in_part[f];
+  }
+  ASSERT_GT(cap, 0);
+  const double iou = double(cap_in_part) / (cap + result.part_triangles.size() - cap_in_part);
+  EXPECT_GT(iou, 0.9) << result.part_triangles.size() << " part faces, " << cap << " on the cap";
 }
 
 }  // namespace

@@ -92,8 +92,9 @@ const std::vector<Expectation> kExpected = {
     {"kristoffer-dyrkorn-manifold/testdata/nonmanifold/t_junction.obj", Outcome::Cut, Status::Ok,
      "a T-junction and an unreferenced vertex"},
     {"ledas-cpp-tests/connected-pyramids.off", Outcome::Cut, Status::Ok, "2 non-manifold edges"},
-    {"ledas-cpp-tests/connected-triangles.off", Outcome::CutRefused, Status::StrokeMissesMesh,
-     "4 thin triangles joined at vertices only: each stroke's window falls off them"},
+    {"ledas-cpp-tests/connected-triangles.off", Outcome::CutRefused, Status::NoUsableIsoline,
+     "4 thin triangles joined at vertices only: each stroke's window falls off them, and the points taken over "
+     "the surface instead (SamplingOptions::across_outline) give a field no isoline of which splits them"},
     {"ledas-cpp-tests/cube-inverted-face.off", Outcome::Cut, Status::Ok, "a cube with one inverted face"},
     {"ledas-cpp-tests/cube-with-roof.off", Outcome::Cut, Status::Ok, "2 non-manifold edges"},
     {"ledas-cpp-tests/cube.off", Outcome::Cut, Status::Ok, "a clean cube"},

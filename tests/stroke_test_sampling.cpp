@@ -197,6 +197,43 @@ TEST(Sampling, AStrokeWhosePairsAllMissIsSampledAgainWithThePointsMovedIn) {
   }
 }
 
+// Stop 30: a stroke right along the outline of a capped cylinder's top, the cap seen
+// exactly edge-on: every point above misses, moved in or not. Across the outline, the
+// missing point is taken over the surface: a vertex of the cap, while the other stays on
+// the wall below. Without the fallback (or without the mesh) no sample gives a pair.
+TEST(Sampling, AStrokeAlongTheOutlineTakesTheMissingPointsOverTheSurface) {
+  const Mesh mesh = cylinder(0.5, 1.0, 48, 12, true);
+  const MeshGeometry geometry = compute_geometry(mesh);
+  const RayCaster raycaster(mesh);
+  const Camera camera = Camera::look_at(400, 400, {0, -5, 0.5}, {0, 0, 0.5}, {0, 0, 1}, 40);
+  SamplingContext context{&camera, &raycaster, &geometry.curvatures.kmin, &geometry.concave,
+                          &geometry.components.of_vertex};
+  Stroke stroke;
+  for (double x = -0.3; x <= 0.3; x += 0.02) {
+    const double y = -std::sqrt(0.25 - x * x);  // the front of the wall
+    stroke.push_back(*camera.project({x, y, 0.49}));
+  }
+  for (const StrokeSample& s : sample_strokes({stroke}, context)) ASSERT_FALSE(s.used);  // no mesh given
+  context.mesh = &mesh;
+  context.topology = &geometry.topology;
+  SamplingOptions off;
+  off.across_outline = false;
+  for (const StrokeSample& s : sample_strokes({stroke}, context, off)) ASSERT_FALSE(s.used);
+  const auto samples = sample_strokes({stroke}, context);
+  int used = 0;
+  for (const StrokeSample& s : samples) {
+    if (!s.used) continue;
+    ++used;
+    const double zf = mesh.V(s.pair.foreground, 2), zb = mesh.V(s.pair.background, 2);
+    // One point on the cap (z = 0.5), the other on the wall below it.
+    EXPECT_NEAR(std::max(zf, zb), 0.5, 1e-12);
+    EXPECT_LT(std::min(zf, zb), 0.45);
+    EXPECT_TRUE(s.dropped_because.empty());
+  }
+  EXPECT_GE(used, static_cast<int>(samples.size()) - 2);  // the ends may miss
+  EXPECT_GT(used, 10);
+}
+
 // Strokes of one cut drawn either way round, on a tube with rings of 16 vertices: pairs
 // across ring 10 (T_f on ring 11, T_b on ring 9) are the reference; a stroke whose pairs
 // all cross it the other way is turned; one whose pairs cross it half each way is left as

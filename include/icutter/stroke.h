@@ -8,6 +8,7 @@
 
 #include "icutter/camera.h"
 #include "icutter/field.h"
+#include "icutter/geometry.h"
 #include "icutter/mesh.h"
 #include "icutter/raycast.h"
 
@@ -42,6 +43,14 @@ struct SamplingOptions {
   // succeed (pairs close to a silhouette mislead; docs/benchmark-history.md, stop 28),
   // while this way 35 of the 44 strokes that gave no cut now give one. 0: never. [choice]
   int retreat_steps = 4;
+  // Where even the retreat leaves a stroke without a pair (its points on one side still
+  // miss: the stroke runs right along the outline, as round a cylinder's bottom seen
+  // edge-on), the missing point is taken over the surface instead: across the stroke point
+  // from the point that hits, the vertex farthest from that one within as far of the stroke
+  // point (across_outline). Needs SamplingContext::mesh and topology. Only such strokes, as
+  // the retreat: on the benchmark 7 of the 9 strokes that still gave no cut give one, 5 of
+  // them at IoU 0.998 or more (docs/benchmark-history.md, stop 30). [choice]
+  bool across_outline = true;
 };
 
 // One sample S_i of a stroke and what it produced.
@@ -70,6 +79,9 @@ struct SamplingContext {
   // was drawn in (a refining stroke from another side); a count that differs from the
   // strokes' throws Error(InvalidCutFile).
   const std::vector<Camera>* stroke_cameras = nullptr;
+  // For SamplingOptions::across_outline; null: no such fallback.
+  const Mesh* mesh = nullptr;
+  const EdgeTopology* topology = nullptr;
 };
 
 // Stroke pixels with a coordinate beyond this (ten times the largest camera) are skipped
@@ -80,6 +92,14 @@ constexpr double kMaxStrokePixel = 1e6;
 // non-finite and beyond-kMaxStrokePixel points skipped). A stroke of one point, or of zero
 // length, gives that one point; an empty stroke gives none. spacing <= 0: the kept points.
 std::vector<Eigen::Vector2d> resample_polyline(const Stroke& stroke, double spacing);
+
+// The vertex across the surface point `centre` (on face `face`) from vertex `present`: of
+// the vertices of the faces reached over edges from `face` that lie within |centre -
+// present| of `centre` (or, on faces larger than that, of the faces next to `face`), the one
+// farthest from `present`, if farther from it than `centre` is; else -1. Over a box's edge
+// seen edge-on it lies on the face turned away; bounded to a few thousand faces.
+int across_outline(const Mesh& mesh, const EdgeTopology& topology, int face, const Eigen::Vector3d& centre,
+                   int present);
 
 // Samples every stroke; the returned samples include the dropped ones with their reason.
 // Throws Error(TooLarge) for more than options.max_samples strokes.

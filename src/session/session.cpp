@@ -138,6 +138,8 @@ CutResult CutSession::cut(const CutRequest& request) {
   SamplingContext context{&request.camera, raycaster_.get(), &geometry_.curvatures.kmin, &geometry_.concave,
                           &geometry_.components.of_vertex};
   context.stroke_cameras = &request.stroke_cameras;
+  context.mesh = &mesh_;
+  context.topology = &geometry_.topology;
   result.samples = sample_strokes(request.strokes, context, options_.sampling);
   // The segment the strokes lie on: the label most of the stroke samples hit.
   std::map<int, int> votes;

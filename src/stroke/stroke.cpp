@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <unordered_set>
 
 #include "icutter/status.h"
 
@@ -53,6 +54,40 @@ Projection project(const SamplingContext& context, const Eigen::Vector2d& pixel)
 }
 
 }  // namespace
+
+int across_outline(const Mesh& mesh, const EdgeTopology& topology, int face, const Eigen::Vector3d& centre,
+                   int present) {
+  const int nf = mesh.face_count();
+  if (face < 0 || face >= nf || present < 0 || present >= mesh.vertex_count() || topology.face_edges.rows() != nf ||
+      !centre.allFinite())
+    return -1;
+  const Eigen::Vector3d from = mesh.V.row(present).transpose();
+  const double radius = (centre - from).norm();
+  if (!(radius > 0) || !std::isfinite(radius)) return -1;
+  const auto within = [&](int v) { return (mesh.V.row(v).transpose() - centre).norm() <= radius; };
+  constexpr std::size_t kMaxFaces = 4096;
+  std::vector<std::pair<int, int>> queue{{face, 0}};  // (face, rings from `face`)
+  std::unordered_set<int> reached{face};
+  int best = -1;
+  double best_distance = radius;  // farther from `present` than the stroke point is
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const auto [f, ring] = queue[q];
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k);
+      if (v == present || (ring > 1 && !within(v))) continue;  // rings 0, 1: faces larger than the radius
+      const double d = (mesh.V.row(v).transpose() - from).norm();
+      if (d > best_distance) best = v, best_distance = d;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int e = topology.face_edges(f, k);
+      if (ring > 0 && !within(topology.edges(e, 0)) && !within(topology.edges(e, 1))) continue;
+      for (int j = topology.edge_face_start[e]; j < topology.edge_face_start[e + 1]; ++j)
+        if (reached.size() < kMaxFaces && reached.insert(topology.edge_faces[j]).second)
+          queue.emplace_back(topology.edge_faces[j], ring + 1);
+    }
+  }
+  return best;
+}
 
 std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, const SamplingContext& context,
                                          const SamplingOptions& options) {
@@ -149,6 +184,22 @@ std::vector<StrokeSample> sample_strokes(const std::vector<Stroke>& strokes, con
       samples.resize(first);
       sample_stroke(options.retreat_steps);
     }
+    if (options.across_outline && context.mesh && context.topology &&
+        std::none_of(samples.begin() + first, samples.end(), used))
+      for (auto it = samples.begin() + first; it != samples.end(); ++it) {
+        StrokeSample& sample = *it;
+        const bool f_missing = sample.pair.foreground < 0, b_missing = sample.pair.background < 0;
+        if (sample.vertex < 0 || sample.face < 0 || f_missing == b_missing) continue;
+        const std::optional<Hit> hit =
+            context.raycaster->first_hit(in_view.camera->ray(sample.pixel.x(), sample.pixel.y()));
+        if (!hit) continue;
+        const int present = f_missing ? sample.pair.background : sample.pair.foreground;
+        const int across = across_outline(*context.mesh, *context.topology, hit->face, hit->point, present);
+        if (across < 0 || (*context.component_of_vertex)[across] != (*context.component_of_vertex)[present]) continue;
+        (f_missing ? sample.pair.foreground : sample.pair.background) = across;
+        sample.used = true;
+        sample.dropped_because.clear();
+      }
   }
   return samples;
 }
