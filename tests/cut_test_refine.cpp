@@ -435,6 +435,44 @@ TEST(StrokePlane, HoldsTheStrokeAndCrossesItAlongTheSteps) {
   EXPECT_FALSE(stroke_plane(mesh, straight, out_of_range, point, normal));
 }
 
+// Stop 30: 300 degrees of a loop round a seat's underside (z = 1), with steps into the
+// seat from all round, a little up: they mostly cancel, and their mean leans 60 degrees
+// off the loop's axis, so the plane would run across the seat. The loop's own plane is
+// taken instead, on the steps' side. Steps that agree (a half loop's, all tilted the same
+// way up a slanted tube) still tilt the plane.
+TEST(StrokePlane, ALoopWhoseStepsCancelOutHasItsOwnPlane) {
+  std::vector<std::vector<Eigen::Vector3d>> loop(1);
+  Mesh mesh;
+  const int n = 26;
+  mesh.V.resize(2 * n, 3);
+  std::vector<std::pair<int, int>> into_seat;
+  for (int k = 0; k < n; ++k) {
+    const double a = (k / (n - 1.0) - 0.5) * 300 * M_PI / 180;
+    loop[0].push_back({std::cos(a), std::sin(a), 1.0});
+    mesh.V.row(k) << std::cos(a), std::sin(a), 1.0;
+    mesh.V.row(n + k) << 0.5 * std::cos(a), 0.5 * std::sin(a), 1.05;
+    into_seat.emplace_back(k, n + k);
+  }
+  mesh.F.resize(0, 3);
+  Eigen::Vector3d point, normal;
+  ASSERT_TRUE(stroke_plane(mesh, loop, into_seat, point, normal));
+  EXPECT_NEAR(normal.z(), 1.0, 1e-9);
+  EXPECT_NEAR(point.z(), 1.0, 1e-12);
+  // Agreeing steps: a half loop (x >= 0), each step up and out by the same tilt.
+  std::vector<std::vector<Eigen::Vector3d>> half(1);
+  std::vector<std::pair<int, int>> tilted;
+  for (int k = 0; k < n; ++k) {
+    const double a = (k / (n - 1.0) - 0.5) * M_PI;
+    half[0].push_back({std::cos(a), std::sin(a), 1.0});
+    mesh.V.row(k) << std::cos(a), std::sin(a), 1.0;
+    mesh.V.row(n + k) << std::cos(a) + 0.05, std::sin(a), 1.1;
+    tilted.emplace_back(k, n + k);
+  }
+  ASSERT_TRUE(stroke_plane(mesh, half, tilted, point, normal));
+  EXPECT_NEAR(normal.z(), 2 / std::sqrt(5.0), 1e-9);
+  EXPECT_NEAR(normal.x(), 1 / std::sqrt(5.0), 1e-9);
+}
+
 // A straight stroke along the rim of a cap (the edge y = 0, z = 0 between a cap face z = 0,
 // y < 0, and a cylinder wall y = 0, z < 0): the step into the rest runs down the wall and
 // gives the cap's own plane z = 0, as CutPlaneNormal::IntoRest asks; T_b -> T_f (stop 26's

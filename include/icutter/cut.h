@@ -292,7 +292,9 @@ struct RefineCosts {
 // direction less its part along that axis (the way across the cut: along a limb's axis).
 // steps: (from, to) vertex indices, such as a stroke point and its pair's point on one side
 // (CutPlaneNormal); out-of-range indices and zero steps are skipped. The steps fix the plane
-// where the lines alone do not (a straight stroke). Returns false (and sets nothing) for
+// where the lines alone do not (a straight stroke). Where the steps mostly cancel out (a
+// loop round a flat underside: they point inward from all round) and the lines span a
+// plane, the lines' own plane is taken, on the steps' side. Returns false (and sets nothing) for
 // fewer than two distinct finite points, or when the steps cancel out or run along the
 // stroke.
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,

@@ -452,6 +452,17 @@ std::optional<Eigen::Vector3d> unit_step(const Mesh& mesh, int from, int to) {
 
 }  // namespace
 
+// stroke_plane: the stroke spans a plane of its own where its middle spread (variance) is
+// at least this many times its least, and at least this share of its main one (a tenth
+// of it as a standard deviation); the steps agree where their mean unit direction across
+// the stroke is this long. Measured on the benchmark (stop 30): +2 strokes on seed 1,
+// and the chair's loop from 0.006 to 0.99; with every stroke that spans a plane taking
+// its own, 38 to 75 fewer strokes succeed (limbs are cut across their axis, not along a
+// stroke drawn askew).
+namespace {
+constexpr double kPlaneSpreadShare = 4, kLineSpreadShare = 0.01, kStepsAgreeBelow = 0.3;
+}  // namespace
+
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
                   const std::vector<std::pair<int, int>>& steps, Eigen::Vector3d& point, Eigen::Vector3d& normal) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -472,6 +483,17 @@ bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3
   for (const auto& [from, to] : steps)
     if (const std::optional<Eigen::Vector3d> d = unit_step(mesh, from, to)) across += *d;
   across -= across.dot(along) * along;
+  // Where the steps mostly cancel out (a loop round a chair seat's underside: they point
+  // into the seat from all round) but the stroke itself spans a plane (its middle spread is
+  // well above its least, and not nothing beside its main one), that plane is the drawn
+  // cut's: the normal loses its part along the middle axis too, keeping the steps' sign.
+  // Else the steps' mean runs across the seat and the cut with it (PSB chair 101, stop 30).
+  const Eigen::Vector3d spread = eigen.eigenvalues().cwiseMax(0.0);  // least first
+  const bool spans_plane = spread(1) >= kPlaneSpreadShare * spread(0) && spread(1) >= kLineSpreadShare * spread(2);
+  if (spans_plane && across.norm() < kStepsAgreeBelow * std::max<std::size_t>(1, steps.size())) {
+    const Eigen::Vector3d middle = eigen.eigenvectors().col(1);
+    across -= across.dot(middle) * middle;
+  }
   // Cancelled out: less than a thousandth of the steps' directions agree across the stroke.
   if (!(across.norm() > 1e-3 * std::max<std::size_t>(1, steps.size()))) return false;
   point = centre;
