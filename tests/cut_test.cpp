@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <functional>
 
 #include "icutter/geometry.h"
 #include "icutter/isoline.h"
@@ -524,6 +526,38 @@ TEST(Split, PiecesCoverTheAreaAndShareCutVertices) {
   EdgeTopology t = edge_topology(capped);
   EXPECT_EQ(V1.rows() - t.edges.rows() + F1.rows(), 2);
   EXPECT_EQ(2 * t.edges.rows(), 3 * F1.rows());
+}
+
+// Stop 30: the refined candidates are ranked down by how far their cut runs out of a
+// plane. A loop round a limb in one plane, however tilted: 0. A loop that runs up and down
+// (a saddle, z = 0.5 sin 2a) is well out of it; a straight line, or two points, has no
+// plane to leave: 0.
+TEST(OffPlaneRatio, ZeroForAPlaneLoopAndLargeForASaddle) {
+  const auto loop = [](const std::function<Eigen::Vector3d(double)>& at) {
+    Polyline line;
+    line.closed = true;
+    for (int k = 0; k < 64; ++k) {
+      EdgePoint p;
+      p.position = at(2 * M_PI * k / 64);
+      line.points.push_back(p);
+    }
+    return std::vector<Polyline>{line};
+  };
+  const Eigen::Vector3d tilt = Eigen::Vector3d(1, 2, 3).normalized();
+  const Eigen::Vector3d u = tilt.unitOrthogonal(), w = tilt.cross(u);
+  EXPECT_NEAR(
+      off_plane_ratio(loop([&](double a) { return Eigen::Vector3d(5, 0, 1) + std::cos(a) * u + std::sin(a) * w; })), 0,
+      1e-6);
+  const double saddle =
+      off_plane_ratio(loop([](double a) { return Eigen::Vector3d(std::cos(a), std::sin(a), 0.5 * std::sin(2 * a)); }));
+  EXPECT_NEAR(saddle, 0.5, 1e-9);  // variances 1/2, 1/2 and 1/8 per point
+  EXPECT_EQ(off_plane_ratio(loop([](double a) { return Eigen::Vector3d(a, 2 * a, 0); })), 0);
+  EXPECT_EQ(off_plane_ratio({}), 0);
+  Polyline two;
+  two.points.resize(2);
+  two.points[0].position = {0, 0, 0};
+  two.points[1].position = {1, 0, 0};
+  EXPECT_EQ(off_plane_ratio({two}), 0);
 }
 
 }  // namespace

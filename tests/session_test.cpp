@@ -332,7 +332,8 @@ TEST_F(DemoTest, TheBestOfTheTopCandidatesAfterRefiningIsCut) {
         const CutResult r = session.cut(forced);
         EXPECT_GT(r.cut_mean_cost, 0.0);
         EXPECT_LE(r.cut_mean_cost, 1.01);
-        const double merit = r.candidates[index - 1].score * std::pow(r.cut_mean_cost, -options.rerank_power);
+        const double merit = r.candidates[index - 1].score * std::pow(r.cut_mean_cost, -options.rerank_power) *
+                             std::exp(-options.rerank_plane_weight * off_plane_ratio(r.cut));
         if (merit > best_merit) best = index, best_merit = merit;
         if (index == result.chosen) {
           EXPECT_EQ(r.part_triangles, result.part_triangles) << "cut " << c;

@@ -173,9 +173,14 @@ struct CutOptions {
   // sees where the cut would really run: along creases and the stroke it is cheaper, so a
   // candidate whose band holds a crease near the stroke wins over one that only scores a
   // little higher (docs/benchmark-history.md, stop 23). 1 (or refine_band 0): the best score
-  // alone, one refine per stroke. [choice]
+  // alone, one refine per stroke. The power: 3 until stop 30, 4 since (+4, +3, +8 strokes on
+  // three seeds). [choice]
   int rerank_count = 4;
-  double rerank_power = 3;
+  double rerank_power = 4;
+  // And x exp(-this x off_plane_ratio of the refined cut): of cuts alike in score and cost,
+  // the one that runs round the part in a plane, as a person cuts a limb or a head off,
+  // rather than up and down it (docs/benchmark-history.md, stop 30). 0: none. [choice]
+  double rerank_plane_weight = 10;
   // Only for segments of at most this many triangles: each trial is a refine, and at 2.5M
   // triangles four of them took 4.4 s a stroke instead of 0.7 (docs/performance-history.md, stop
   // 23); the PSB's largest mesh has about 56k. Larger segments: the best score alone.
@@ -360,6 +365,12 @@ std::vector<Polyline> part_cut_lines(const Mesh& mesh, const EdgeTopology& topol
 // The median T_f-T_b distance of the pairs (the upper median for an even count); 0 for no
 // pairs. The nearness radius and the refined cut's distances are multiples of it.
 double median_pair_distance(const Mesh& mesh, const std::vector<VertexPair>& pairs);
+
+// How far a cut runs out of a plane: sqrt(least / middle principal variance) of all its
+// lines' points, 0 for a cut in one plane (a loop round a limb) up to 1 for one spread
+// evenly in three directions. 0 for fewer than three points, or when the points lie on one
+// line (no middle variance).
+double off_plane_ratio(const std::vector<Polyline>& cut);
 
 // The 1-based index of the candidate with the largest score; 0 when none is valid.
 int choose_isoline(const std::vector<IsolineCandidate>& candidates);

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -516,6 +517,24 @@ double median_pair_distance(const Mesh& mesh, const std::vector<VertexPair>& pai
   for (const VertexPair& p : pairs) d.push_back((mesh.V.row(p.foreground) - mesh.V.row(p.background)).norm());
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   return d[d.size() / 2];
+}
+
+double off_plane_ratio(const std::vector<Polyline>& cut) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (const Polyline& line : cut)
+    for (const EdgePoint& p : line.points)
+      if (p.position.allFinite()) centre += p.position, ++count;
+  if (count < 3) return 0;
+  centre /= count;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Polyline& line : cut)
+    for (const EdgePoint& p : line.points)
+      if (p.position.allFinite()) scatter += (p.position - centre) * (p.position - centre).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  const double least = std::max(0.0, eigen.eigenvalues()(0)), middle = eigen.eigenvalues()(1);
+  if (!(middle > 0) || !std::isfinite(middle)) return 0;
+  return std::sqrt(std::min(1.0, least / middle));
 }
 
 int choose_isoline(const std::vector<IsolineCandidate>& candidates) {

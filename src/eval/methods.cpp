@@ -123,6 +123,13 @@ const MethodTable& methods() {
         [](EvalMethod& x) { x.cut.refine_balloon = 0; });
     add("no-rerank", "[choice] the best score alone makes the cut, not the best of 4 refined candidates (stop 22's)",
         [](EvalMethod& x) { x.cut.rerank_count = 1; });
+    add("rerank-stop29", "[choice] the refined candidates ranked by score x cost^-3 alone (stop 29's choice)",
+        [](EvalMethod& x) {
+          x.cut.rerank_power = 3;
+          x.cut.rerank_plane_weight = 0;
+        });
+    add("rerank-no-plane", "[choice] no factor for how far the refined cut runs out of a plane",
+        [](EvalMethod& x) { x.cut.rerank_plane_weight = 0; });
     add("refine-convex-0.2", "[choice] Katz and Tal's convex edges at 0.2 of concave ones, not 0",
         [](EvalMethod& x) { x.cut.refine_convex = 0.2; });
     add("refine-no-sharp-convex", "[choice] no convex edge counts as a crease (stop 25's refined cut)",

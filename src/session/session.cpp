@@ -290,7 +290,8 @@ void CutSession::cut_best(CutResult& result, const CutRequest& request, const Se
         CutRequest forced = request;
         forced.isoline = top[i];
         cut_part(trials[i], forced, seg, refine_with, isolines_start);
-        merit[i] = score(top[i]) * std::pow(trials[i].cut_mean_cost, -options.rerank_power);
+        merit[i] = score(top[i]) * std::pow(trials[i].cut_mean_cost, -options.rerank_power) *
+                   std::exp(-options.rerank_plane_weight * off_plane_ratio(trials[i].cut));
       } catch (...) {
         failed[i] = std::current_exception();
       }
