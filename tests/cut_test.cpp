@@ -545,9 +545,10 @@ TEST(OffPlaneRatio, ZeroForAPlaneLoopAndLargeForASaddle) {
   };
   const Eigen::Vector3d tilt = Eigen::Vector3d(1, 2, 3).normalized();
   const Eigen::Vector3d u = tilt.unitOrthogonal(), w = tilt.cross(u);
-  EXPECT_NEAR(
-      off_plane_ratio(loop([&](double a) { return Eigen::Vector3d(5, 0, 1) + std::cos(a) * u + std::sin(a) * w; })), 0,
-      1e-6);
+  EXPECT_NEAR(off_plane_ratio(loop([&](double a) -> Eigen::Vector3d {
+                return Eigen::Vector3d(5, 0, 1) + std::cos(a) * u + std::sin(a) * w;
+              })),
+              0, 1e-6);
   const double saddle =
       off_plane_ratio(loop([](double a) { return Eigen::Vector3d(std::cos(a), std::sin(a), 0.5 * std::sin(2 * a)); }));
   EXPECT_NEAR(saddle, 0.5, 1e-9);  // variances 1/2, 1/2 and 1/8 per point
