@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "grid_cell.h"
+#include "point_spread.h"
 
 namespace icutter {
 
@@ -520,18 +521,12 @@ double median_pair_distance(const Mesh& mesh, const std::vector<VertexPair>& pai
 }
 
 double off_plane_ratio(const std::vector<Polyline>& cut) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (const Polyline& line : cut)
-    for (const EdgePoint& p : line.points)
-      if (p.position.allFinite()) centre += p.position, ++count;
-  if (count < 3) return 0;
-  centre /= count;
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const Polyline& line : cut)
-    for (const EdgePoint& p : line.points)
-      if (p.position.allFinite()) scatter += (p.position - centre) * (p.position - centre).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  const detail::PointSpread spread = detail::point_spread([&](const auto& visit) {
+    for (const Polyline& line : cut)
+      for (const EdgePoint& p : line.points) visit(p.position);
+  });
+  if (spread.count < 3) return 0;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(spread.scatter);
   const double least = std::max(0.0, eigen.eigenvalues()(0)), middle = eigen.eigenvalues()(1);
   if (!(middle > 0) || !std::isfinite(middle)) return 0;
   return std::sqrt(std::min(1.0, least / middle));

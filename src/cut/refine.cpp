@@ -20,6 +20,7 @@
 
 #include "grid_cell.h"
 #include "icutter/cut.h"
+#include "point_spread.h"
 
 namespace icutter {
 
@@ -465,17 +466,13 @@ constexpr double kPlaneSpreadShare = 4, kLineSpreadShare = 0.01, kStepsAgreeBelo
 
 bool stroke_plane(const Mesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& stroke_lines,
                   const std::vector<std::pair<int, int>>& steps, Eigen::Vector3d& point, Eigen::Vector3d& normal) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (const std::vector<Eigen::Vector3d>& line : stroke_lines)
-    for (const Eigen::Vector3d& p : line)
-      if (p.allFinite()) centre += p, ++count;
-  if (count < 2) return false;
-  centre /= count;
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const std::vector<Eigen::Vector3d>& line : stroke_lines)
-    for (const Eigen::Vector3d& p : line)
-      if (p.allFinite()) scatter += (p - centre) * (p - centre).transpose();
+  const detail::PointSpread spread_of_lines = detail::point_spread([&](const auto& visit) {
+    for (const std::vector<Eigen::Vector3d>& line : stroke_lines)
+      for (const Eigen::Vector3d& p : line) visit(p);
+  });
+  const Eigen::Vector3d& centre = spread_of_lines.centre;
+  const Eigen::Matrix3d& scatter = spread_of_lines.scatter;
+  if (spread_of_lines.count < 2) return false;
   if (!(scatter.trace() > 0) || !scatter.allFinite()) return false;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
   const Eigen::Vector3d along = eigen.eigenvectors().col(2);  // the largest eigenvalue's
