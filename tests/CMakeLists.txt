@@ -17,6 +17,13 @@ endfunction()
 foreach(stage mesh io geometry field stroke cut session eval serve)
   icutter_test(${stage})
 endforeach()
+# The server's tests talk HTTP through a small Beast client.
+add_library(icutter_test_http STATIC support/http_client.cpp)
+target_include_directories(icutter_test_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(Threads REQUIRED)
+target_link_libraries(icutter_test_http PUBLIC Boost::headers Threads::Threads)
+target_link_libraries(serve_test PRIVATE icutter_test_http)
+
 # The eval tests also reach the stage's private helpers (the full-segmentation plan).
 target_include_directories(eval_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
@@ -45,7 +52,7 @@ set_tests_properties(eval_smoke PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "ICUT
 # icutter serve under load and under SIGKILL during autosaves, over loopback.
 if(TARGET icutter_serve)
   add_executable(serve_faults load/serve_faults.cpp)
-  target_link_libraries(serve_faults PRIVATE icutter_serve)
+  target_link_libraries(serve_faults PRIVATE icutter_serve icutter_test_http)
   add_test(NAME serve_load COMMAND serve_faults load $<TARGET_FILE:icutter_cli> 20 8)
   add_test(NAME serve_autosave_kill COMMAND serve_faults kill $<TARGET_FILE:icutter_cli> 10)
   set_tests_properties(serve_load serve_autosave_kill PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -1,5 +1,5 @@
 // The `icutter serve` API without a browser: every route with good and bad input, through
-// serve::Server::handle (no sockets), and the cpp-httplib front on an ephemeral port.
+// serve::Server::handle (no sockets), and the HTTP front on an ephemeral port.
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -12,9 +12,8 @@
 #include "icutter/demo.h"
 #include "icutter/io.h"
 #include "server.h"
+#include "support/http_client.h"
 #include "support/test_support.h"
-// Last: <resolv.h>, which httplib includes, defines a macro _res that Eigen uses as a name.
-#include <httplib.h>
 
 namespace icutter::serve {
 namespace {
@@ -33,20 +32,29 @@ json demo_cut(int c) {
   return cut_file_json(CutFile{{demo().cuts.cuts.at(c)}})["cuts"][0];
 }
 
+// A request as the page sends it: Host this server, JSON (or a mesh upload's) content type.
+Request request(const std::string& method, const std::string& path, std::string body = "",
+                std::map<std::string, std::string> query = {}) {
+  Request r{method, path, std::move(query), {{"host", "127.0.0.1:8080"}}, std::move(body)};
+  if (method == "POST")
+    r.headers["content-type"] = path == "/api/open" ? "application/octet-stream" : "application/json";
+  return r;
+}
+
 struct Api {
   explicit Api(const std::string& name, std::uint64_t max_upload = 64 << 20) : dir(test::temp_dir(name)) {
     ServeOptions options;
     options.state_dir = dir.string();
     options.demo_resolution = kResolution;
-    options.max_upload_bytes = max_upload;
+    options.limits.max_upload_bytes = max_upload;
     server = std::make_unique<Server>(options);
     server->open_demo();
   }
   Response get(const std::string& path, std::map<std::string, std::string> query = {}) {
-    return server->handle({"GET", path, std::move(query), ""});
+    return server->handle(request("GET", path, "", std::move(query)));
   }
   Response post(const std::string& path, const std::string& body, std::map<std::string, std::string> query = {}) {
-    return server->handle({"POST", path, std::move(query), body});
+    return server->handle(request("POST", path, body, std::move(query)));
   }
   Response post(const std::string& path, const json& body = json::object()) { return post(path, body.dump()); }
   json state() { return json::parse(get("/api/state").body)["state"]; }
@@ -377,10 +385,10 @@ TEST(ServeApi, AutosaveResumesAndIsAlwaysWhole) {
   {
     Server server(options);
     EXPECT_EQ(server.open_demo().find("resumed"), std::string::npos);
-    server.handle({"POST", "/api/cut", {}, demo_cut(0).dump()});
-    server.handle({"POST", "/api/accept", {}, "{\"name\": \"ear\"}"});
-    server.handle({"POST", "/api/cut", {}, demo_cut(1).dump()});  // pending at the end
-    labels = server.handle({"GET", "/api/labels.bin", {}, ""}).body;
+    server.handle(request("POST", "/api/cut", demo_cut(0).dump()));
+    server.handle(request("POST", "/api/accept", "{\"name\": \"ear\"}"));
+    server.handle(request("POST", "/api/cut", demo_cut(1).dump()));  // pending at the end
+    labels = server.handle(request("GET", "/api/labels.bin", "")).body;
   }
   std::vector<fs::path> saves;
   for (const auto& e : fs::directory_iterator(dir))
@@ -392,8 +400,8 @@ TEST(ServeApi, AutosaveResumesAndIsAlwaysWhole) {
   {
     Server server(options);
     EXPECT_NE(server.open_demo().find("resumed 1 cuts"), std::string::npos);
-    EXPECT_EQ(server.handle({"GET", "/api/labels.bin", {}, ""}).body, labels);
-    const json s = json::parse(server.handle({"GET", "/api/state", {}, ""}).body)["state"];
+    EXPECT_EQ(server.handle(request("GET", "/api/labels.bin", "")).body, labels);
+    const json s = json::parse(server.handle(request("GET", "/api/state", "")).body)["state"];
     EXPECT_EQ(s["parts"][1]["name"], "ear");
     EXPECT_FALSE(s["pending"].is_null());
   }
@@ -401,7 +409,7 @@ TEST(ServeApi, AutosaveResumesAndIsAlwaysWhole) {
   std::ofstream(saves[0]) << "{\"version\": 1, \"cuts\": [";
   Server server(options);
   EXPECT_NE(server.open_demo().find("starting afresh"), std::string::npos);
-  EXPECT_EQ(json::parse(server.handle({"GET", "/api/state", {}, ""}).body)["state"]["parts"].size(), 1u);
+  EXPECT_EQ(json::parse(server.handle(request("GET", "/api/state", "")).body)["state"]["parts"].size(), 1u);
 }
 
 std::string demo_obj() {
@@ -468,29 +476,34 @@ TEST(ServeHttp, ServesOnAnEphemeralPortWithJsonErrors) {
   const int port = http.bind("127.0.0.1", 0);
   ASSERT_GT(port, 0);
   std::thread loop([&] { http.listen(); });
-  httplib::Client client("127.0.0.1", port);
-  for (int k = 0; k < 50 && !client.Get("/api/progress"); ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  const auto state = client.Get("/api/state");
+  test::HttpClient client(port);
+  const auto state = client.get("/api/state");
   ASSERT_TRUE(state);
   EXPECT_EQ(state->status, 200);
-  EXPECT_EQ(state->get_header_value("Content-Type"), "application/json");
-  const auto cut = client.Post("/api/cut", demo_cut(0).dump(), "application/json");
+  EXPECT_EQ(state->header("content-type"), "application/json");
+  EXPECT_EQ(state->header("x-content-type-options"), "nosniff");
+  EXPECT_EQ(state->header("content-security-policy"), "frame-ancestors 'none'");
+  const auto cut = client.post("/api/cut", demo_cut(0).dump());
   ASSERT_TRUE(cut);
   EXPECT_EQ(cut->status, 200);
-  const auto exported = client.Get("/api/export/part?label=0&format=obj");
+  const auto exported = client.get("/api/export/part?label=0&format=obj");
   ASSERT_TRUE(exported);
-  EXPECT_NE(exported->get_header_value("Content-Disposition").find("attachment"), std::string::npos);
-  const auto big = client.Post("/api/open?name=x.obj", std::string(1 << 17, 'v'), "application/octet-stream");
+  EXPECT_NE(exported->header("content-disposition").find("attachment"), std::string::npos);
+  EXPECT_EQ(exported->body.rfind("# written by icutter", 0), 0u);
+  const auto big = client.post("/api/open?name=x.obj", std::string(1 << 17, 'v'), "application/octet-stream");
   ASSERT_TRUE(big);
   EXPECT_EQ(big->status, 413);
   EXPECT_EQ(json::parse(big->body)["error"]["status"], "TooLarge");
-  const auto traversal = client.Get("/../../etc/passwd");
+  const auto traversal = client.get("/../../etc/passwd");
   ASSERT_TRUE(traversal);
   EXPECT_EQ(traversal->status, 404);
+  const auto head = client.request("HEAD", "/api/state", {}, "");
+  ASSERT_TRUE(head);
+  EXPECT_EQ(head->status, 200);
+  EXPECT_TRUE(head->body.empty());
   HttpServer second(*api.server);
   EXPECT_EQ(second.bind("127.0.0.1", port), -1);  // the port is taken: no second listener on it
-  const auto page = client.Get("/");
+  const auto page = client.get("/");
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
   http.stop();

@@ -82,7 +82,15 @@ int main(int argc, char** argv) {
   CLI::App* serve_app = app.add_subcommand(
       "serve", "Serve the interactive web UI on a mesh (no MESH: the built-in demo shape); open the address it prints");
   serve_app->add_option("mesh", serve.mesh, "Mesh file: .obj, .off, .ply or .stl (default: the demo shape)");
-  serve_app->add_option("--host", serve.host, "Address to listen on (loopback by default)")->capture_default_str();
+  serve_app
+      ->add_option("--host", serve.host,
+                   "Address to listen on (loopback by default; any other needs the token the server prints)")
+      ->capture_default_str();
+  serve_app->add_option("--allow-host", serve.allow_hosts,
+                        "Another name this server may be reached by (the Host header), e.g. a proxy's; repeatable");
+  serve_app->add_option("--token", serve.token,
+                        "Require this token (default: a random one beyond loopback, none on loopback)");
+  serve_app->add_flag("--no-token", serve.no_token, "Require no token (refused unless --host is loopback)");
   serve_app->add_option("--port", serve.port, "Port (0: any free port)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();

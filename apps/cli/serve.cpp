@@ -1,10 +1,17 @@
 #include "serve.h"
 
+#include <arpa/inet.h>
 #include <fmt/core.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <pthread.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
+#include <thread>
 
 #include "commands.h"
 #include "http.h"
@@ -23,20 +30,59 @@ std::string default_state_dir() {
   return "";
 }
 
-serve::HttpServer* running = nullptr;
+// The names a wildcard address (0.0.0.0, ::) is reached by: the machine's name and the
+// addresses of its interfaces.
+std::vector<std::string> own_names() {
+  std::vector<std::string> names;
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) == 0 && host[0]) names.push_back(host);
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return names;
+  for (ifaddrs* a = list; a; a = a->ifa_next) {
+    if (!a->ifa_addr || (a->ifa_addr->sa_family != AF_INET && a->ifa_addr->sa_family != AF_INET6)) continue;
+    char text[INET6_ADDRSTRLEN] = {};
+    const void* address = a->ifa_addr->sa_family == AF_INET
+                              ? static_cast<const void*>(&reinterpret_cast<sockaddr_in*>(a->ifa_addr)->sin_addr)
+                              : static_cast<const void*>(&reinterpret_cast<sockaddr_in6*>(a->ifa_addr)->sin6_addr);
+    if (::inet_ntop(a->ifa_addr->sa_family, address, text, sizeof text)) names.push_back(text);
+  }
+  ::freeifaddrs(list);
+  return names;
+}
 
-void on_signal(int) {
-  if (running) running->stop();
+std::string random_token() {
+  std::random_device device;
+  std::string token;
+  for (int i = 0; i < 4; ++i) token += fmt::format("{:08x}", device());
+  return token;
 }
 
 }  // namespace
 
 int run_serve(const ServeCommand& command) {
+  const bool loopback = serve::is_loopback_host(command.host);
+  const bool wildcard = command.host == "0.0.0.0" || command.host == "::" || command.host == "[::]";
+  if (command.no_token && !loopback) {
+    fmt::print(stderr, "error: --no-token is only allowed with a loopback --host (127.0.0.1, localhost, ::1)\n");
+    return 2;
+  }
   serve::ServeOptions options;
   options.state_dir = command.no_autosave ? "" : command.state_dir.empty() ? default_state_dir() : command.state_dir;
-  options.max_upload_bytes = command.max_upload_mb << 20;
+  options.limits.max_upload_bytes = command.max_upload_mb << 20;
   options.load = command.load;
   options.progress = terminal_progress(stderr, "serve", 1000);
+  options.access.hosts = command.allow_hosts;
+  if (wildcard) {
+    for (std::string& name : own_names()) options.access.hosts.push_back(std::move(name));
+  } else if (!loopback) {
+    options.access.hosts.push_back(command.host);
+  }
+  options.access.token = command.token.empty() && !loopback && !command.no_token ? random_token() : command.token;
+  if (!loopback)
+    fmt::print(stderr,
+               "serve: warning: listening on {} lets other machines on the network reach this server; every "
+               "request needs the token in the address below (or \"Authorization: Bearer TOKEN\")\n",
+               command.host);
   serve::Server server(options);
   std::string summary;
   try {
@@ -46,16 +92,33 @@ int run_serve(const ServeCommand& command) {
   }
   fmt::print("serve: {}\n", summary);
   if (!options.state_dir.empty()) fmt::print("serve: autosaving into {}\n", options.state_dir);
+
+  // SIGINT and SIGTERM are taken by a thread of their own (sigwait), which stops the server.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   serve::HttpServer http(server);
   const int port = http.bind(command.host, command.port);
   if (port < 0) throw FileError{"cannot listen on port " + std::to_string(command.port), command.host};
-  fmt::print("serve: open http://{}:{}/ in a browser (Ctrl+C stops)\n", command.host, port);
+  std::string shown = command.host.find(':') != std::string::npos && command.host.front() != '['
+                          ? "[" + command.host + "]"
+                          : command.host;
+  if (wildcard) shown = options.access.hosts.empty() ? "127.0.0.1" : options.access.hosts.front();
+  const std::string query = options.access.token.empty() ? "" : "?token=" + options.access.token;
+  fmt::print("serve: open http://{}:{}/{} in a browser (Ctrl+C stops)\n", shown, port, query);
   std::fflush(stdout);
-  running = &http;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  std::thread waiter([&] {
+    int signal = 0;
+    sigwait(&signals, &signal);
+    http.stop();
+  });
   http.listen();
-  running = nullptr;
+  // listen() also returns when the server could not run: wake the waiter with a signal of
+  // its own so that it can be joined.
+  pthread_kill(waiter.native_handle(), SIGTERM);
+  waiter.join();
   return 0;
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "icutter/io.h"
 
@@ -12,13 +13,17 @@ struct ServeCommand {
   std::string mesh;  // empty: the built-in demo shape
   std::string host = "127.0.0.1";
   int port = 8080;
-  std::string state_dir;  // empty: $ICUTTER_STATE_DIR, $XDG_STATE_HOME/icutter or ~/.local/state/icutter
+  std::vector<std::string> allow_hosts;  // more names accepted in Host and Origin
+  std::string token;                     // empty: a random one beyond loopback, none on it
+  bool no_token = false;                 // only with a loopback host
+  std::string state_dir;                 // empty: $ICUTTER_STATE_DIR, $XDG_STATE_HOME/icutter or ~/.local/state/icutter
   bool no_autosave = false;
   std::uint64_t max_upload_mb = 512;
   LoadOptions load;
 };
 
-// Opens the mesh, precomputes, then serves until killed. Returns 1 when it cannot bind.
+// Opens the mesh, precomputes, then serves until SIGINT or SIGTERM. Returns 1 when it
+// cannot bind, 2 for --no-token beyond loopback.
 int run_serve(const ServeCommand& command);
 
 }  // namespace icutter::cli

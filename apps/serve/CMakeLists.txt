@@ -1,7 +1,7 @@
-# icutter_serve: the `icutter serve` web UI's server (testable without sockets) with the
-# page's files embedded in it. three.js comes from npm: `npm ci --prefix web` (setup.sh).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# icutter_serve: the `icutter serve` web UI's server (testable without sockets), its HTTP
+# front (Boost.Beast) and the page's files embedded in it. three.js comes from npm:
+# `npm ci --prefix web` (setup.sh).
+find_package(Threads REQUIRED)
 
 set(WEB_DIR ${PROJECT_SOURCE_DIR}/web)
 set(THREE_DIR ${WEB_DIR}/node_modules/three)
@@ -78,7 +78,7 @@ const Asset* find_asset(const std::string& path) {
 ]=] @ONLY)
 set_source_files_properties(${generated} PROPERTIES OBJECT_DEPENDS "${asset_files}")
 
-add_library(icutter_serve STATIC document.cpp server.cpp routes.cpp http.cpp ${generated})
+add_library(icutter_serve STATIC document.cpp server.cpp routes.cpp guard.cpp http.cpp ${generated})
 target_include_directories(icutter_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(icutter_serve PRIVATE -Wall -Wextra)
-target_link_libraries(icutter_serve PUBLIC icutter PkgConfig::HTTPLIB)
+target_link_libraries(icutter_serve PUBLIC icutter PRIVATE Boost::headers Threads::Threads)

@@ -2,19 +2,25 @@
 // as FORMATS.md cut specs, part names and visibility, the pending cut), undo/redo and
 // the autosave. Not thread-safe: the server serializes every call on one document.
 //
-// Undo/redo keep whole states; restoring one replays its cuts on the session
-// (CutSession::reset() + cut/apply), which gives the same labels (FORMATS.md: replaying
-// a cut file on the same mesh gives the same labels). Cut k (0-based) makes label k + 1.
+// Undo/redo keep states whose cuts are shared, immutable specs: an entry holds pointers to
+// the cuts it has in common with its neighbours and only its own new cut, and the history
+// is bounded in bytes as well as in entries (Limits). Restoring a state replays its cuts on
+// the session (CutSession::reset() + cut/apply), which gives the same labels (replaying a
+// cut file on the same mesh gives the same labels). Cut k (0-based) makes label k + 1.
 #pragma once
 
 #include <cstdint>
+#include <deque>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "icutter/cutfile.h"
 #include "icutter/session.h"
+#include "serve_limits.h"
 
 namespace icutter::serve {
 
@@ -23,10 +29,12 @@ struct PartMeta {
   bool visible = true;
 };
 
+using SpecPtr = std::shared_ptr<const CutSpec>;
+
 struct DocState {
-  std::vector<CutSpec> cuts;       // accepted, in order
-  std::vector<PartMeta> parts;     // labels 0..cuts.size(); label 0 is what is left of the mesh
-  std::optional<CutSpec> pending;  // computed but not accepted
+  std::vector<SpecPtr> cuts;    // accepted, in order
+  std::vector<PartMeta> parts;  // labels 0..cuts.size(); label 0 is what is left of the mesh
+  SpecPtr pending;              // computed but not accepted; null: none
 };
 
 class Document {
@@ -34,12 +42,14 @@ class Document {
   // name: shown to the user; source: where the mesh came from ("demo" or a path);
   // autosave_path: empty for no autosave. Precomputes the session here: a CutSession is
   // built in place and never moved (its ray caster refers to its mesh).
-  Document(std::string name, std::string source, Mesh mesh, SessionOptions options, std::string autosave_path);
+  Document(std::string name, std::string source, Mesh mesh, SessionOptions options, std::string autosave_path,
+           Limits limits = {});
   Document(const Document&) = delete;
   Document& operator=(const Document&) = delete;
 
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }
+  const std::string& autosave_path() const { return autosave_path_; }
   CutSession& session() { return session_; }
   const DocState& state() const { return current_; }
   int revision() const { return revision_; }
@@ -47,7 +57,8 @@ class Document {
   int segmentation() const { return segmentation_; }
 
   // Actions. Each one changes the state, records the old one for undo and autosaves;
-  // on bad input it throws icutter::Error and changes nothing.
+  // on bad input it throws icutter::Error and changes nothing: TooLarge for a cut or a
+  // session past the Limits, InvalidCutFile for a name that is not UTF-8 or too long.
   // Computes the cut `spec` asks for and makes it the pending cut; returns its result JSON.
   nlohmann::json set_pending(const CutSpec& spec);
   void discard();                                      // InvalidCutFile when nothing is pending
@@ -65,6 +76,9 @@ class Document {
   bool redo();
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
+  std::size_t history_entries() const { return undo_.size() + redo_.size(); }
+  // Bytes the undo and redo entries hold: their own cut specs (once each), pointers and names.
+  std::uint64_t history_bytes() const { return history_bytes_; }
 
   // Loads the autosave if it exists and was made on a mesh of the same size; returns a
   // line saying what happened (empty when there was none).
@@ -82,20 +96,27 @@ class Document {
  private:
   void commit(DocState next);
   // Restores the last state of `from`, keeping the current one on `to` (undo, redo).
-  bool step(std::vector<DocState>& from, std::vector<DocState>& to);
+  bool step(std::deque<DocState>& from, std::deque<DocState>& to);
+  // Counts `s` into (+1) or out of (-1) the history's bytes.
+  void hold(const DocState& s, int sign);
+  void check_size(const DocState& s) const;   // the whole document's stroke points
+  void check_cut(const CutSpec& spec) const;  // strokes per cut, points per stroke
   // Makes the session and the pending result match `s`; on failure restores the previous
   // state and rethrows.
   void sync(const DocState& s);
-  void replay(const std::vector<CutSpec>& cuts, std::vector<int>* dropped);
+  void replay(const std::vector<SpecPtr>& cuts, std::vector<int>* dropped);
   void autosave();
   DocState parse_session(const nlohmann::json& file) const;
 
   std::string name_, source_, autosave_path_, autosave_error_;
+  Limits limits_;
   CutSession session_;
   DocState current_;
-  std::vector<DocState> undo_, redo_;
-  std::vector<nlohmann::json> applied_;  // specs (JSON) of the cuts applied to session_
-  nlohmann::json pending_spec_json_;     // the spec the cached result belongs to
+  std::deque<DocState> undo_, redo_;
+  std::unordered_map<const CutSpec*, int> held_;  // specs the history holds, and how often
+  std::uint64_t history_bytes_ = 0;
+  std::vector<SpecPtr> applied_;  // the cuts applied to session_
+  SpecPtr pending_spec_;          // the spec the cached result belongs to
   CutResult pending_result_;
   nlohmann::json pending_cut_json_;
   int revision_ = 0;      // every change of the state
@@ -105,5 +126,10 @@ class Document {
 };
 
 nlohmann::json cut_spec_json(const CutSpec& spec);
+// Stroke points of a cut spec, and the bytes it holds in memory.
+std::int64_t spec_points(const CutSpec& spec);
+// JSON as text; a string that is not UTF-8 (a file name from the disk) is written with
+// U+FFFD in its place instead of throwing.
+std::string json_text(const nlohmann::json& j, int indent = -1);
 
 }  // namespace icutter::serve

@@ -1,84 +1,287 @@
 #include "http.h"
 
-#include <httplib.h>
+#include <array>
+#include <atomic>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <cctype>
+#include <optional>
 
 namespace icutter::serve {
 
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace bhttp = beast::http;
+using tcp = asio::ip::tcp;
+
 struct HttpServer::Impl {
+  Impl(Server& s, HttpOptions o) : server(s), options(o), acceptor(ioc), workers(o.workers) {}
   Server& server;
-  httplib::Server http;
+  HttpOptions options;
+  std::atomic<int> connections{0};
+  asio::io_context ioc;  // one thread reads and writes every socket (listen())
+  tcp::acceptor acceptor;
+  asio::thread_pool workers;  // runs Server::handle
+  std::optional<asio::steady_timer> retry;
 };
 
 namespace {
 
-void answer(Server& server, const httplib::Request& req, httplib::Response& res) {
-  Request request;
-  request.method = req.method;
-  request.path = req.path;
-  for (const auto& [key, value] : req.params) request.query[key] = value;
-  request.body = req.body;
-  const Response r = server.handle(request);
-  res.status = r.status;
-  if (!r.filename.empty()) res.set_header("Content-Disposition", "attachment; filename=\"" + r.filename + "\"");
-  res.set_header("Cache-Control", "no-store");
-  res.set_content(r.body, r.content_type.c_str());
+constexpr std::uint32_t kHeaderBytes = 32 * 1024;  // request line and headers (431 past it)
+constexpr std::size_t kDrainBytes = 1 << 20;       // read and dropped after a refusal, so the client sees it
+constexpr auto kWriteTimeout = std::chrono::seconds(120);
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+}
+
+std::string url_decode(std::string_view s, bool plus_is_space) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && hex_digit(s[i + 1]) >= 0 && hex_digit(s[i + 2]) >= 0) {
+      out += static_cast<char>(hex_digit(s[i + 1]) * 16 + hex_digit(s[i + 2]));
+      i += 2;
+    } else {
+      out += plus_is_space && s[i] == '+' ? ' ' : s[i];
+    }
+  }
+  return out;
+}
+
+// "/path?a=1&b=x%20y" -> path and query (decoded).
+void parse_target(std::string_view target, Request& request) {
+  const std::size_t q = target.find('?');
+  request.path = url_decode(target.substr(0, q), false);
+  if (q == std::string_view::npos) return;
+  std::string_view rest = target.substr(q + 1);
+  while (!rest.empty()) {
+    const std::size_t amp = rest.find('&');
+    const std::string_view item = rest.substr(0, amp);
+    const std::size_t eq = item.find('=');
+    if (!item.empty())
+      request.query[url_decode(item.substr(0, eq), true)] =
+          eq == std::string_view::npos ? "" : url_decode(item.substr(eq + 1), true);
+    rest = amp == std::string_view::npos ? std::string_view() : rest.substr(amp + 1);
+  }
+}
+
+class Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(tcp::socket socket, HttpServer::Impl& impl) : stream_(std::move(socket)), impl_(impl) {
+    ++impl_.connections;
+  }
+  ~Connection() { --impl_.connections; }
+
+  void start() { read_header(impl_.options.header_timeout); }
+
+  void refuse_busy() { send(error_response(503, "Busy", "the server has too many connections open; try again"), true); }
+
+ private:
+  void read_header(std::chrono::milliseconds timeout) {
+    parser_.emplace();
+    parser_->header_limit(kHeaderBytes);
+    stream_.expires_after(timeout);
+    bhttp::async_read_header(stream_, buffer_, *parser_,
+                             [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_header(ec); });
+  }
+
+  void on_header(beast::error_code ec) {
+    if (ec == bhttp::error::header_limit)
+      return send(error_response(431, "TooLarge", "the request's headers are over 32 KiB"), true);
+    if (ec && ec.category() == bhttp::make_error_code(bhttp::error::bad_target).category() &&
+        ec != bhttp::error::end_of_stream && ec != bhttp::error::partial_message)
+      return send(error_response(400, "BadRequest", "the request could not be read: " + ec.message()), true);
+    if (ec) return close();  // the client left, or sent no header within the deadline
+
+    const auto& header = parser_->get();
+    request_ = Request{};
+    request_.method = std::string(header.method_string());
+    parse_target(std::string_view(header.target().data(), header.target().size()), request_);
+    for (const auto& field : header) {
+      std::string name(field.name_string());
+      for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      std::string& value = request_.headers[name];
+      value += value.empty() ? std::string(field.value()) : ", " + std::string(field.value());
+    }
+    head_ = request_.method == "HEAD";
+    if (std::optional<Response> refusal = impl_.server.refuse(request_)) return send(std::move(*refusal), true);
+
+    const std::uint64_t limit = impl_.server.body_limit(request_);
+    const auto too_large = [&] {
+      return error_response(
+          413, "TooLarge",
+          "the request body is over the limit of " + std::to_string(limit >> 20) + " MiB for " + request_.path);
+    };
+    if (parser_->content_length() && *parser_->content_length() > limit) return send(too_large(), true);
+    parser_->body_limit(limit);  // chunked bodies too
+    if (parser_->is_done()) return dispatch();
+    const auto expect = request_.headers.find("expect");
+    if (expect != request_.headers.end() && beast::iequals(expect->second, "100-continue")) {
+      auto go_on = std::make_shared<bhttp::response<bhttp::empty_body>>(bhttp::status::continue_, 11);
+      stream_.expires_after(kWriteTimeout);
+      return bhttp::async_write(stream_, *go_on, [self = shared_from_this(), go_on](beast::error_code e, std::size_t) {
+        if (e) return self->close();
+        self->read_body();
+      });
+    }
+    read_body();
+  }
+
+  // The body piece by piece: the deadline is the longest pause, not the whole upload.
+  void read_body() {
+    stream_.expires_after(impl_.options.body_timeout);
+    bhttp::async_read_some(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec == bhttp::error::body_limit)
+        return self->send(error_response(413, "TooLarge",
+                                         "the request body is over the limit of " +
+                                             std::to_string(self->impl_.server.body_limit(self->request_) >> 20) +
+                                             " MiB for " + self->request_.path),
+                          true);
+      if (ec == beast::error::timeout)
+        return self->send(error_response(408, "Timeout", "the request body stopped arriving"), true);
+      if (ec) return self->close();
+      if (!self->parser_->is_done()) return self->read_body();
+      self->dispatch();
+    });
+  }
+
+  void dispatch() {
+    stream_.expires_never();
+    request_.body = std::move(parser_->get().body());
+    const bool close = !parser_->keep_alive();
+    asio::post(impl_.workers, [self = shared_from_this(), close]() mutable {
+      Response r;
+      try {
+        r = self->impl_.server.handle(std::move(self->request_));
+      } catch (...) {
+        r = error_response(500, "InternalError", "the request failed");
+      }
+      asio::post(self->stream_.get_executor(),
+                 [self, close, r = std::move(r)]() mutable { self->send(std::move(r), close); });
+    });
+  }
+
+  void send(Response r, bool close) {
+    auto res = std::make_shared<bhttp::response<bhttp::string_body>>(static_cast<bhttp::status>(r.status), 11);
+    res->set(bhttp::field::content_type, r.content_type);
+    res->set(bhttp::field::cache_control, "no-store");
+    res->set("X-Content-Type-Options", "nosniff");
+    res->set("Content-Security-Policy", "frame-ancestors 'none'");
+    res->set("X-Frame-Options", "DENY");
+    res->set("Referrer-Policy", "no-referrer");
+    if (!r.filename.empty()) res->set(bhttp::field::content_disposition, "attachment; filename=\"" + r.filename + "\"");
+    for (const auto& [name, value] : r.headers) res->insert(name, value);
+    res->keep_alive(!close);
+    res->body() = std::move(r.body);
+    res->prepare_payload();
+    if (head_) res->body().clear();  // the length stays that of the body a GET gets
+    stream_.expires_after(kWriteTimeout);
+    bhttp::async_write(stream_, *res, [self = shared_from_this(), res, close](beast::error_code ec, std::size_t) {
+      if (ec) return self->close();
+      if (close) return self->linger();
+      self->read_header(self->impl_.options.idle_timeout);
+    });
+  }
+
+  // After a refusal the client may still be sending its body: read a little of it, so that
+  // closing does not reset the connection before the client has read the answer.
+  void linger() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    stream_.expires_after(std::chrono::seconds(1));
+    drain();
+  }
+
+  void drain() {
+    stream_.async_read_some(asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->drained_ += n;
+      if (ec || self->drained_ > kDrainBytes) return self->close();
+      self->drain();
+    });
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.close();
+  }
+
+  beast::tcp_stream stream_;
+  HttpServer::Impl& impl_;
+  beast::flat_buffer buffer_{kHeaderBytes};
+  std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
+  Request request_;
+  bool head_ = false;
+  std::array<char, 8192> scratch_;
+  std::size_t drained_ = 0;
+};
+
+void accept(HttpServer::Impl& impl) {
+  impl.acceptor.async_accept(impl.ioc, [&impl](beast::error_code ec, tcp::socket socket) {
+    if (ec == asio::error::operation_aborted || !impl.acceptor.is_open()) return;
+    if (ec) {  // out of file descriptors, say: try again a little later
+      impl.retry.emplace(impl.ioc, std::chrono::milliseconds(100));
+      impl.retry->async_wait([&impl](beast::error_code e) {
+        if (!e) accept(impl);
+      });
+      return;
+    }
+    auto connection = std::make_shared<Connection>(std::move(socket), impl);
+    if (impl.connections > impl.options.max_connections)
+      connection->refuse_busy();
+    else
+      connection->start();
+    accept(impl);
+  });
 }
 
 }  // namespace
 
-HttpServer::HttpServer(Server& server) : impl_(new Impl{server, {}}) {
-  httplib::Server& http = impl_->http;
-  Server& s = impl_->server;
-  // A browser keeps up to 6 connections open, each holding a worker while it is kept
-  // alive: more workers than httplib's 8, and a short keep-alive.
-  http.new_task_queue = [] { return new httplib::ThreadPool(32); };
-  http.set_keep_alive_timeout(2);
-  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which lets a second server bind
-  // the same port and take half of the requests.
-  http.set_socket_options([](socket_t sock) {
-    int yes = 1;
-    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-  });
-  // A little over the upload limit, so that the server's own check gives the message.
-  http.set_payload_max_length(static_cast<std::size_t>(s.options().max_upload_bytes) + 1);
-  auto handler = [&s](const httplib::Request& req, httplib::Response& res) { answer(s, req, res); };
-  http.Get(".*", handler);
-  http.Post(".*", handler);
-  http.Put(".*", handler);
-  http.Delete(".*", handler);
-  http.Patch(".*", handler);
-  http.Options(".*", handler);
-  // Errors httplib finds itself (413 over the payload limit, 400 malformed requests).
-  http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
-    if (!res.body.empty()) return;
-    const Response r =
-        error_response(res.status, res.status == 413 ? "TooLarge" : "BadRequest",
-                       res.status == 413 ? "the request body is over the upload limit"
-                                         : "the request could not be read (HTTP " + std::to_string(res.status) + ")");
-    res.set_content(r.body, r.content_type.c_str());
-  });
-  http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
-    const Response r = error_response(400, "BadRequest", "the request failed");
-    res.status = r.status;
-    res.set_content(r.body, r.content_type.c_str());
-  });
-}
+HttpServer::HttpServer(Server& server, HttpOptions options) : impl_(std::make_unique<Impl>(server, options)) {}
 
 HttpServer::~HttpServer() {
   stop();
+  impl_->workers.join();
 }
 
 int HttpServer::bind(const std::string& host, int port) {
-  if (port == 0) return impl_->http.bind_to_any_port(host);
-  return impl_->http.bind_to_port(host, port) ? port : -1;
+  beast::error_code ec;
+  tcp::resolver resolver(impl_->ioc);
+  const auto endpoints = resolver.resolve(host, std::to_string(port), tcp::resolver::numeric_service, ec);
+  if (ec) return -1;
+  for (const auto& entry : endpoints) {
+    tcp::acceptor acceptor(impl_->ioc);
+    acceptor.open(entry.endpoint().protocol(), ec);
+    if (ec) continue;
+    // SO_REUSEADDR only: SO_REUSEPORT would let a second server take half of the requests.
+    acceptor.set_option(asio::socket_base::reuse_address(true), ec);
+    acceptor.bind(entry.endpoint(), ec);
+    if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
+    if (ec) continue;
+    const int bound = acceptor.local_endpoint().port();
+    impl_->acceptor = std::move(acceptor);
+    impl_->server.set_port(bound);
+    return bound;
+  }
+  return -1;
 }
 
 void HttpServer::listen() {
-  impl_->http.listen_after_bind();
+  if (!impl_->acceptor.is_open()) return;
+  accept(*impl_);
+  impl_->ioc.run();
 }
 
 void HttpServer::stop() {
-  if (impl_->http.is_running()) impl_->http.stop();
+  asio::post(impl_->ioc, [impl = impl_.get()] {
+    beast::error_code ec;
+    impl->acceptor.close(ec);
+  });
+  impl_->ioc.stop();
 }
 
 }  // namespace icutter::serve

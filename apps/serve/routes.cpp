@@ -1,11 +1,6 @@
 // The document's routes: state, binary mesh data, cuts, parts, undo, sessions, exports.
-#include <unistd.h>
-
-#include <atomic>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "icutter/io.h"
 #include "icutter/status.h"
@@ -67,34 +62,8 @@ Response binary(std::string body) {
 Response state_response(Document& doc, json extra = json::object()) {
   extra["state"] = doc.state_json();
   Response r;
-  r.body = extra.dump();
+  r.body = json_text(extra);
   return r;
-}
-
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Writes with one of the library's writers into a temporary file and returns its bytes.
-template <class Write>
-std::string via_file(const std::string& ext, Write&& write) {
-  static std::atomic<unsigned> counter{0};
-  const fs::path file = fs::temp_directory_path() /
-                        ("icutter-export-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext);
-  try {
-    write(file.string());
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(file, ec);
-    throw;
-  }
-  std::string bytes = read_all(file);
-  std::error_code ec;
-  fs::remove(file, ec);
-  return bytes;
 }
 
 Response attachment(std::string body, const std::string& filename, const std::string& type) {
@@ -132,7 +101,7 @@ Response export_part(const Request& request, Document& doc) {
   const std::string name = safe_file_name(fs::path(doc.name()).stem().string() + "_part" + std::to_string(label) + "_" +
                                           doc.state().parts[label].name) +
                            "." + format;
-  std::string bytes = via_file("." + format, [&](const std::string& path) { write_mesh(path, V, F); });
+  std::string bytes = mesh_file_bytes(format, V, F);
   return attachment(std::move(bytes), name, format == "obj" ? "model/obj" : "application/octet-stream");
 }
 
@@ -187,11 +156,10 @@ Response Server::route_document(const Request& request, Document& doc) {
     if (path == "/api/export/part") return export_part(request, doc);
     if (path == "/api/export/labels.seg") {
       const std::vector<int> labels = doc.session().input_face_labels();
-      std::string bytes = via_file(".seg", [&](const std::string& p) { write_seg(p, labels); });
-      return attachment(std::move(bytes), stem + ".seg", "text/plain");
+      return attachment(seg_file_bytes(labels), stem + ".seg", "text/plain");
     }
     if (path == "/api/export/session.json")
-      return attachment(doc.session_file_json().dump(1) + "\n", stem + "_cuts.json", "application/json");
+      return attachment(json_text(doc.session_file_json(), 1) + "\n", stem + "_cuts.json", "application/json");
   }
   if (post) {
     if (path == "/api/cut") {
@@ -224,7 +192,6 @@ Response Server::route_document(const Request& request, Document& doc) {
       if (body.contains("name")) {
         if (!body["name"].is_string()) throw Error(Status::InvalidCutFile, "name must be a string");
         name = body["name"].get<std::string>();
-        if (name->size() > 200) throw Error(Status::InvalidCutFile, "name is longer than 200 characters");
       }
       if (body.contains("visible")) {
         if (!body["visible"].is_boolean()) throw Error(Status::InvalidCutFile, "visible must be true or false");

@@ -1,12 +1,11 @@
 // The server's dispatch, the opening of meshes (demo, path, upload) and progress.
 #include "server.h"
 
-#include <unistd.h>
-
-#include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "assets.h"
 #include "icutter/demo.h"
@@ -82,7 +81,11 @@ std::string safe_file_name(const std::string& text) {
   return out.empty() ? "mesh" : out;
 }
 
-Server::Server(ServeOptions options) : options_(std::move(options)) {}
+Server::Server(ServeOptions options) : options_(std::move(options)), guard_(options_.access) {}
+
+std::uint64_t Server::body_limit(const Request& request) const {
+  return request.path == "/api/open" ? options_.limits.max_upload_bytes : options_.limits.max_json_bytes;
+}
 
 Progress Server::progress() const {
   std::lock_guard lock(progress_mutex_);
@@ -110,7 +113,8 @@ std::string Server::open_mesh(Mesh mesh, const std::string& name, const std::str
     autosave = (fs::path(options_.state_dir) / (safe_file_name(fs::path(name).stem().string()) + "-" + key + ".json"))
                    .string();
   }
-  auto doc = std::make_shared<Document>(name, source, std::move(mesh), std::move(session_options), autosave);
+  auto doc =
+      std::make_shared<Document>(name, source, std::move(mesh), std::move(session_options), autosave, options_.limits);
   std::string line = doc->resume();
   const PrecomputeTimings& pre = doc->session().precompute_timings();
   const Mesh& m = doc->session().mesh();
@@ -118,9 +122,68 @@ std::string Server::open_mesh(Mesh mesh, const std::string& name, const std::str
                         std::to_string(m.face_count()) + " triangles, precompute " +
                         std::to_string(static_cast<int>(pre.total)) + " ms";
   if (!line.empty()) summary += "; " + line;
-  std::lock_guard lock(doc_mutex_);
-  doc_ = std::move(doc);
+  {
+    std::lock_guard lock(doc_mutex_);
+    doc_ = std::move(doc);
+  }
+  trim_state_dir();
   return summary;
+}
+
+void Server::trim_state_dir() {
+  if (options_.state_dir.empty()) return;
+  std::string open_autosave, open_upload_key;
+  {
+    std::lock_guard lock(doc_mutex_);
+    if (doc_) {
+      open_autosave = fs::path(doc_->autosave_path()).filename().string();
+      if (doc_->source().rfind("upload:", 0) == 0) open_upload_key = doc_->source().substr(7);
+    }
+  }
+  struct Entry {
+    fs::path path;
+    fs::file_time_type time;
+    std::uintmax_t size;
+    bool referred;  // an autosave holds cuts on it
+  };
+  auto list = [](const fs::path& folder, auto keep) {
+    std::vector<Entry> entries;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      std::error_code e2;
+      if (!e.is_regular_file(e2) || !keep(e.path())) continue;
+      entries.push_back({e.path(), e.last_write_time(e2), e.file_size(e2), false});
+    }
+    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.time < b.time; });
+    return entries;
+  };
+  const fs::path dir(options_.state_dir);
+  std::vector<Entry> saves = list(dir, [](const fs::path& p) { return p.extension() == ".json"; });
+  std::size_t kept = saves.size();
+  std::set<std::string> referred;  // upload keys with an autosave: "<stem>-<key>.json"
+  for (const Entry& a : saves) {
+    std::error_code ec;
+    if (kept > options_.limits.max_autosaves && a.path.filename() != open_autosave && fs::remove(a.path, ec)) {
+      --kept;
+      continue;
+    }
+    const std::string stem = a.path.stem().string();
+    if (const auto dash = stem.rfind('-'); dash != std::string::npos) referred.insert(stem.substr(dash + 1));
+  }
+  std::vector<Entry> uploads = list(dir / "uploads", [](const fs::path&) { return true; });
+  std::uintmax_t total = 0;
+  for (Entry& u : uploads) {
+    total += u.size;
+    u.referred = referred.count(u.path.stem().string()) > 0;
+  }
+  // Meshes no autosave refers to go first, then the others, oldest first.
+  for (bool referred : {false, true})
+    for (const Entry& u : uploads) {
+      if (total <= options_.limits.max_uploads_bytes) return;
+      if (u.referred != referred || u.path.stem().string() == open_upload_key) continue;
+      std::error_code ec;
+      if (fs::remove(u.path, ec)) total -= u.size;
+    }
 }
 
 std::string Server::open_demo() {
@@ -140,64 +203,66 @@ std::string Server::open_path(const std::string& path) {
                    hex(fnv1a(absolute.string())));
 }
 
-Response Server::open_upload(const Request& request) {
+Response Server::open_upload(Request& request) {
   const auto name_it = request.query.find("name");
   if (name_it == request.query.end() || name_it->second.empty())
     return error_response(400, "BadRequest", "POST /api/open needs ?name=FILE.obj|off|ply|stl");
-  const std::string ext = lower_extension(name_it->second);
+  const std::string name = name_it->second;
+  check_name(name, options_.limits.max_name_bytes, "the file name");
+  const std::string ext = lower_extension(name);
   if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
-    return error_response(415, "UnsupportedFormat",
-                          "cannot open \"" + name_it->second + "\": use .obj, .off, .ply or .stl");
+    return error_response(415, "UnsupportedFormat", "cannot open \"" + name + "\": use .obj, .off, .ply or .stl");
   if (request.body.empty()) return error_response(400, "EmptyMesh", "the uploaded file is empty");
-  if (request.body.size() > options_.max_upload_bytes)
+  if (request.body.size() > options_.limits.max_upload_bytes)
     return error_response(
         413, "TooLarge",
-        "the upload is larger than the limit of " + std::to_string(options_.max_upload_bytes >> 20) + " MB");
+        "the upload is larger than the limit of " + std::to_string(options_.limits.max_upload_bytes >> 20) + " MB");
   std::unique_lock open(open_mutex_, std::try_to_lock);
   if (!open.owns_lock()) return error_response(409, "Busy", "another mesh is being opened");
   {
     std::lock_guard lock(progress_mutex_);
-    progress_ = {true, "reading " + name_it->second, 0, ""};
+    progress_ = {true, "reading " + name, 0, ""};
   }
   const std::string key = hex(fnv1a(request.body));
-  // The file is kept in the state folder so that its autosave can be resumed; without a
-  // state folder it goes to a temporary file that is removed after loading.
-  const fs::path folder =
-      options_.state_dir.empty() ? fs::temp_directory_path() : fs::path(options_.state_dir) / "uploads";
-  static std::atomic<unsigned> counter{0};
-  const fs::path file = folder / (options_.state_dir.empty() ? "icutter-upload-" + std::to_string(::getpid()) + "-" +
-                                                                   std::to_string(counter++) + ext
-                                                             : key + ext);
   try {
-    fs::create_directories(folder);
-    write_file_atomic(file.string(), request.body);
     const auto start = std::chrono::steady_clock::now();
-    Mesh mesh = load_mesh(file.string(), options_.load);
-    if (options_.state_dir.empty()) fs::remove(file);
+    // Parsed from memory; only a mesh that parsed is kept in the state folder (so that the
+    // user finds it beside its autosave), and nothing is written without one.
+    LoadOptions load = options_.load;
+    load.max_file_bytes = std::max<std::uint64_t>(load.max_file_bytes, options_.limits.max_upload_bytes);
+    Mesh mesh = options_.state_dir.empty() ? load_mesh_from_memory(std::move(request.body), name, load)
+                                           : load_mesh_from_memory(request.body, name, load);
+    if (!options_.state_dir.empty()) {
+      const fs::path folder = fs::path(options_.state_dir) / "uploads";
+      fs::create_directories(folder);
+      write_file_atomic((folder / (key + ext)).string(), request.body);
+      request.body.clear();
+      request.body.shrink_to_fit();
+    }
     set_progress("precomputing", 0.1);
-    const std::string summary = open_mesh(std::move(mesh), name_it->second, "upload:" + key, key);
+    const std::string summary = open_mesh(std::move(mesh), name, "upload:" + key, key);
     std::lock_guard lock(progress_mutex_);
     progress_ = {false, "done", 1, ""};
     Response r;
     r.body = json{{"opened", summary}, {"ms", ms_since(start)}}.dump();
     return r;
   } catch (const Error& e) {
-    std::error_code ec;
-    if (options_.state_dir.empty()) fs::remove(file, ec);
     std::lock_guard lock(progress_mutex_);
     progress_ = {false, "failed", 0, e.what()};
-    return error_response(http_status(e.status()), status_name(e.status()),
-                          "cannot open " + name_it->second + ": " + e.what());
+    return error_response(http_status(e.status()), status_name(e.status()), "cannot open " + name + ": " + e.what());
   } catch (const std::exception& e) {
     std::lock_guard lock(progress_mutex_);
     progress_ = {false, "failed", 0, e.what()};
-    return error_response(400, "BadRequest", std::string("cannot open ") + name_it->second + ": " + e.what());
+    return error_response(400, "BadRequest", std::string("cannot open ") + name + ": " + e.what());
   }
 }
 
-Response Server::handle(const Request& request) {
+Response Server::handle(Request request) {
   try {
-    return route(request);
+    if (std::optional<Response> refusal = guard_.refuse(request)) return *refusal;
+    Response r = route(request);
+    for (auto& h : guard_.answer_headers(request)) r.headers.push_back(std::move(h));
+    return r;
   } catch (const Error& e) {
     return error_response(http_status(e.status()), status_name(e.status()), e.what());
   } catch (const json::exception& e) {
@@ -209,11 +274,18 @@ Response Server::handle(const Request& request) {
   }
 }
 
-Response Server::route(const Request& request) {
+Response Server::route(Request& request) {
   const std::string& path = request.path;
   if (path.rfind("/api/", 0) != 0) {
     if (request.method != "GET" && request.method != "HEAD")
       return error_response(405, "MethodNotAllowed", request.method + " " + path);
+    if (request.query.count("token")) {  // the token is now in a cookie: off the address bar
+      Response r;
+      r.status = 303;
+      r.headers.push_back({"Location", "/"});
+      r.body = "{}";
+      return r;
+    }
     const Asset* asset = find_asset(path == "/" ? "/index.html" : path);
     if (!asset) return error_response(404, "NotFound", "no such page: " + path);
     Response r;

@@ -71,6 +71,10 @@ struct LoadReport {
 // coordinate, IndexOutOfRange for a face corner that names no vertex, EmptyMesh when
 // there is no vertex, no face or no usable triangle).
 Mesh load_mesh(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr);
+// The same from a file's bytes already in memory; `name` gives the format by its extension
+// (and names the data in messages). Nothing is written to disk.
+Mesh load_mesh_from_memory(std::string data, const std::string& name, const LoadOptions& options = {},
+                           LoadReport* report = nullptr);
 
 // Builds a Mesh from a polygon soup already in memory (what load_mesh does after parsing).
 // points: #P by 3; polygons: lists of point indices in input order.
@@ -101,6 +105,10 @@ void write_ply(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3
 // Picks the writer by extension (.obj or .ply, any case); UnsupportedFormat otherwise.
 void write_mesh(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F);
 void write_seg(const std::string& path, const std::vector<int>& labels);
+// The bytes those writers write: `format` "obj" or "ply" (a leading '.' and any case are
+// fine; UnsupportedFormat otherwise), and a .seg file's text.
+std::string mesh_file_bytes(const std::string& format, const RowMatrixX3d& V, const RowMatrixX3i& F);
+std::string seg_file_bytes(const std::vector<int>& labels);
 // Reads a .seg file (one integer a line; blank lines are skipped). Throws FileNotFound,
 // or ParseError naming the first line that is not an int.
 std::vector<int> read_seg(const std::string& path);

@@ -1038,8 +1038,15 @@ bool is_soup(const Soup& soup) {
 }  // namespace
 
 Mesh load_mesh(const std::string& path, const LoadOptions& options, LoadReport* report) {
-  const Format format = format_of(path);
-  std::string data = read_file(path, options);
+  format_of(path);  // the extension is checked before the file
+  return load_mesh_from_memory(read_file(path, options), path, options, report);
+}
+
+Mesh load_mesh_from_memory(std::string data, const std::string& name, const LoadOptions& options, LoadReport* report) {
+  const Format format = format_of(name);
+  if (data.size() > options.max_file_bytes)
+    throw Error(Status::TooLarge, "the data is " + std::to_string(data.size()) + " bytes, more than the limit of " +
+                                      std::to_string(options.max_file_bytes >> 20) + " MiB: " + name);
   if (data.empty()) throw Error(Status::EmptyMesh, "the file is empty");
 
   Soup soup;

@@ -1,4 +1,5 @@
 // Writers (OBJ, binary PLY, .seg), the .seg reader and the atomic file write.
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -90,8 +91,17 @@ void write_file_atomic(const std::string& path, const std::string& contents) {
     std::remove(temp.c_str());
     throw Error(Status::IoError, "cannot write " + path + ": " + what + " (" + std::strerror(error) + ")");
   };
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (!file) throw Error(Status::IoError, "cannot write " + path + ": " + std::strerror(errno));
+  // Created exclusively and never through a symlink someone left under the temporary name.
+  const int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  int fd = ::open(temp.c_str(), flags, 0666);
+  if (fd < 0 && errno == EEXIST && ::unlink(temp.c_str()) == 0)
+    fd = ::open(temp.c_str(), flags, 0666);  // a killed run's
+  std::FILE* file = fd < 0 ? nullptr : ::fdopen(fd, "wb");
+  if (!file) {
+    const int error = errno;
+    if (fd >= 0) ::close(fd);
+    throw Error(Status::IoError, "cannot write " + path + ": " + std::strerror(error));
+  }
   const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
   int error = errno;
   const bool flushed = written && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
@@ -102,7 +112,9 @@ void write_file_atomic(const std::string& path, const std::string& contents) {
   if (std::rename(temp.c_str(), target.c_str()) != 0) fail("rename failed", errno);
 }
 
-void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+namespace {
+
+std::string obj_bytes(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   check_writable_mesh(V, F);
   std::string out;
   out.reserve(static_cast<std::size_t>(V.rows()) * 64 + static_cast<std::size_t>(F.rows()) * 24 + 64);
@@ -125,10 +137,10 @@ void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3
     append_int(out, F(t, 2) + 1LL);
     out += '\n';
   }
-  write_file_atomic(path, out);
+  return out;
 }
 
-void write_ply(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+std::string ply_bytes(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   check_writable_mesh(V, F);
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by icutter\nelement vertex " +
                     std::to_string(V.rows()) +
@@ -141,25 +153,46 @@ void write_ply(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3
     out += static_cast<char>(3);
     for (int k = 0; k < 3; ++k) append_little_endian<std::int32_t>(out, F(t, k));
   }
-  write_file_atomic(path, out);
+  return out;
+}
+
+}  // namespace
+
+std::string mesh_file_bytes(const std::string& format, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  std::string f = format;
+  if (!f.empty() && f.front() == '.') f.erase(f.begin());
+  for (char& c : f) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (f == "obj") return obj_bytes(V, F);
+  if (f == "ply") return ply_bytes(V, F);
+  throw Error(Status::UnsupportedFormat,
+              "cannot write '" + (f.empty() ? std::string("no extension") : "." + f) + "' meshes: use .obj or .ply");
+}
+
+void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  write_file_atomic(path, obj_bytes(V, F));
+}
+
+void write_ply(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  write_file_atomic(path, ply_bytes(V, F));
 }
 
 void write_mesh(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  const std::string ext = lower_extension(path);
-  if (ext == ".obj") return write_obj(path, V, F);
-  if (ext == ".ply") return write_ply(path, V, F);
-  throw Error(Status::UnsupportedFormat,
-              "cannot write '" + (ext.empty() ? std::string("no extension") : ext) + "' meshes: use .obj or .ply");
+  const std::string bytes = mesh_file_bytes(lower_extension(path), V, F);
+  write_file_atomic(path, bytes);
 }
 
-void write_seg(const std::string& path, const std::vector<int>& labels) {
+std::string seg_file_bytes(const std::vector<int>& labels) {
   std::string out;
   out.reserve(labels.size() * 4);
   for (int label : labels) {
     append_int(out, label);
     out += '\n';
   }
-  write_file_atomic(path, out);
+  return out;
+}
+
+void write_seg(const std::string& path, const std::vector<int>& labels) {
+  write_file_atomic(path, seg_file_bytes(labels));
 }
 
 std::vector<int> read_seg(const std::string& path) {

@@ -37,8 +37,7 @@
 #include "icutter/demo.h"
 #include "icutter/status.h"
 #include "server.h"
-// After Eigen: httplib brings <resolv.h>, whose _res macro breaks Eigen's headers.
-#include <httplib.h>
+#include "support/http_client.h"
 
 namespace {
 
@@ -153,22 +152,21 @@ int run_load(const std::string& binary, double seconds, int clients) {
   std::vector<std::thread> threads;
   for (int c = 0; c < clients; ++c) {
     threads.emplace_back([&, c] {
-      httplib::Client client("127.0.0.1", server.port);
-      client.set_read_timeout(60, 0);
+      icutter::test::HttpClient client(server.port);
       std::mt19937 rng(c);
       std::vector<double> my_cut, my_state, my_bad;
       while (Clock::now() < end) {
         const int kind = rng() % 10;  // 0: malformed, 1-2: state, else a cut
         const auto start = Clock::now();
         std::string expect = "2";
-        httplib::Result result = [&] {
+        std::optional<icutter::test::HttpAnswer> result = [&] {
           if (kind == 0) {
             const auto& [body, status] = bad[rng() % bad.size()];
             expect = status;
-            return client.Post("/api/cut", body, "application/json");
+            return client.post("/api/cut", body, "application/json");
           }
-          if (kind <= 2) return client.Get("/api/state");
-          return client.Post("/api/cut", cuts[rng() % cuts.size()], "application/json");
+          if (kind <= 2) return client.get("/api/state");
+          return client.post("/api/cut", cuts[rng() % cuts.size()], "application/json");
         }();
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
         if (!result) {
@@ -207,8 +205,8 @@ int run_load(const std::string& binary, double seconds, int clients) {
   check(wrong == 0, "every request got the status it should");
   check(cut_ms.size() > 10, "cuts were answered");
   check(server.alive(), "the server is alive after the load");
-  httplib::Client after("127.0.0.1", server.port);
-  const auto state = after.Get("/api/state");
+  icutter::test::HttpClient after(server.port);
+  const auto state = after.get("/api/state");
   check(state && state->status == 200, "the server still answers");
   return failures == 0 ? 0 : 1;
 }
@@ -236,9 +234,9 @@ int run_kill(const std::string& binary, int kills) {
   int acked = 0;  // cuts in the session after the last answered request
   for (int k = 0; k < kills; ++k) {
     ServerProcess server(binary, state_dir.string());
-    httplib::Client client("127.0.0.1", server.port);
+    icutter::test::HttpClient client(server.port);
     // The restarted server resumed what is on disk.
-    const auto state = client.Get("/api/state");
+    const auto state = client.get("/api/state");
     check(state && state->status == 200, "state after restart");
     if (!state) break;
     const int resumed = static_cast<int>(json::parse(state->body)["state"]["parts"].size()) - 1;
@@ -252,14 +250,14 @@ int run_kill(const std::string& binary, int kills) {
     std::atomic<int> in_flight_rename{-1}, answered_rename{-1};  // rename i names the last part "rename-i-..."
     std::atomic<bool> stop{false};
     std::thread worker([&] {
-      httplib::Client c("127.0.0.1", server.port);
+      icutter::test::HttpClient c(server.port);
       int n = answered, renames = 0;
       while (!stop) {
         if (n >= 1 && renames < 10) {
           const int i = renames + 100 * k;
           in_flight_rename = i;
           const json body = {{"label", n}, {"name", "rename-" + std::to_string(i) + "-" + std::string(180, 'x')}};
-          if (auto r = c.Post("/api/part", body.dump(), "application/json"); r && r->status == 200) {
+          if (auto r = c.post("/api/part", body.dump(), "application/json"); r && r->status == 200) {
             answered_rename = i;
             ++renames;
           }
@@ -267,18 +265,18 @@ int run_kill(const std::string& binary, int kills) {
         }
         if (n >= static_cast<int>(cuts.size())) {
           in_flight = 0;
-          if (auto r = c.Post("/api/clear", "{}", "application/json"); r && r->status == 200) {
+          if (auto r = c.post("/api/clear", "{}", "application/json"); r && r->status == 200) {
             answered = n = 0;
             answered_rename = in_flight_rename = -1;
           }
           continue;
         }
-        if (auto r = c.Post("/api/cut", cuts[n], "application/json"); !r || r->status != 200) {
+        if (auto r = c.post("/api/cut", cuts[n], "application/json"); !r || r->status != 200) {
           if (r) check(false, "cut: " + std::to_string(r->status) + " " + r->body.substr(0, 300));
           continue;
         }
         in_flight = n + 1;
-        auto r = c.Post("/api/accept", "{}", "application/json");
+        auto r = c.post("/api/accept", "{}", "application/json");
         if (!r) continue;
         if (r->status == 200) {
           answered = n = n + 1;
