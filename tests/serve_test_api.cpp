@@ -12,6 +12,7 @@
 #include "icutter/demo.h"
 #include "icutter/io.h"
 #include "server.h"
+#include "serve_support.h"
 #include "support/http_client.h"
 #include "support/test_support.h"
 
@@ -21,25 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr int kResolution = 40;  // a small demo shape (about 650 vertices a 10 cells)
-
-const DemoShape& demo() {
-  static const DemoShape shape = demo_shape(kResolution);
-  return shape;
-}
-
-json demo_cut(int c) {
-  return cut_file_json(CutFile{{demo().cuts.cuts.at(c)}})["cuts"][0];
-}
-
-// A request as the page sends it: Host this server, JSON (or a mesh upload's) content type.
-Request request(const std::string& method, const std::string& path, std::string body = "",
-                std::map<std::string, std::string> query = {}) {
-  Request r{method, path, std::move(query), {{"host", "127.0.0.1:8080"}}, std::move(body)};
-  if (method == "POST")
-    r.headers["content-type"] = path == "/api/open" ? "application/octet-stream" : "application/json";
-  return r;
-}
+using namespace test_support;
 
 struct Api {
   explicit Api(const std::string& name, std::uint64_t max_upload = 64 << 20) : dir(test::temp_dir(name)) {

@@ -142,6 +142,10 @@ std::optional<Response> Guard::refuse(const Request& request) const {
     return error_response(401, "Unauthorized",
                           "this server needs its token: open the address icutter serve printed (.../?token=...), "
                           "or send \"Authorization: Bearer TOKEN\"");
+  const std::string transfer = lower(trim(header(request, "transfer-encoding")));
+  if (!transfer.empty() && transfer != "chunked")
+    return error_response(415, "UnsupportedMediaType",
+                          "only chunked transfer coding is accepted, not \"" + transfer.substr(0, 40) + "\"");
   if (request.method == "GET" || request.method == "HEAD") return std::nullopt;
 
   const std::string site = lower(header(request, "sec-fetch-site"));

@@ -11,7 +11,8 @@
 //     origin: Sec-Fetch-Site same-origin or absent, Origin absent or this server's
 //     (403 CrossSiteRequest); it must say what it sends with a type no form or simple
 //     request can set: application/json, or application/octet-stream for a mesh upload
-//     (415 UnsupportedMediaType); and it may not be compressed (415).
+//     (415 UnsupportedMediaType); and it may not be compressed (415). No request may use
+//     a transfer coding but chunked (415).
 // No CORS header is ever sent, so other origins cannot read an answer either.
 #pragma once
 

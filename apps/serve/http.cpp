@@ -29,7 +29,7 @@ struct HttpServer::Impl {
 namespace {
 
 constexpr std::uint32_t kHeaderBytes = 32 * 1024;  // request line and headers (431 past it)
-constexpr std::size_t kDrainBytes = 1 << 20;       // read and dropped after a refusal, so the client sees it
+constexpr std::size_t kDrainBytes = 8 << 20;       // read and dropped after a refusal, so the client sees it
 constexpr auto kWriteTimeout = std::chrono::seconds(120);
 
 int hex_digit(char c) {
@@ -84,6 +84,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void read_header(std::chrono::milliseconds timeout) {
     parser_.emplace();
     parser_->header_limit(kHeaderBytes);
+    // Beast checks a declared length against the body limit as it reads the headers: the
+    // largest any route takes until the route is known (on_header sets its own).
+    parser_->body_limit(impl_.server.largest_body());
     stream_.expires_after(timeout);
     bhttp::async_read_header(stream_, buffer_, *parser_,
                              [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_header(ec); });
@@ -92,6 +95,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void on_header(beast::error_code ec) {
     if (ec == bhttp::error::header_limit)
       return send(error_response(431, "TooLarge", "the request's headers are over 32 KiB"), true);
+    if (ec == bhttp::error::body_limit)
+      return send(error_response(413, "TooLarge", "the request body is over the upload limit"), true);
     if (ec && ec.category() == bhttp::make_error_code(bhttp::error::bad_target).category() &&
         ec != bhttp::error::end_of_stream && ec != bhttp::error::partial_message)
       return send(error_response(400, "BadRequest", "the request could not be read: " + ec.message()), true);
@@ -192,7 +197,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void linger() {
     beast::error_code ec;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-    stream_.expires_after(std::chrono::seconds(1));
+    stream_.expires_after(std::chrono::seconds(2));
     drain();
   }
 

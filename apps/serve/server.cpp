@@ -44,6 +44,10 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+std::string content_key(const std::string& bytes) {
+  return hex(fnv1a(bytes));
+}
+
 Response error_response(int status, const std::string& code, const std::string& message) {
   Response r;
   r.status = status;
@@ -223,7 +227,7 @@ Response Server::open_upload(Request& request) {
     std::lock_guard lock(progress_mutex_);
     progress_ = {true, "reading " + name, 0, ""};
   }
-  const std::string key = hex(fnv1a(request.body));
+  const std::string key = content_key(request.body);
   try {
     const auto start = std::chrono::steady_clock::now();
     // Parsed from memory; only a mesh that parsed is kept in the state folder (so that the

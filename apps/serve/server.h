@@ -32,6 +32,7 @@
 // POST bodies are application/json, an upload's application/octet-stream.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -97,6 +98,9 @@ class Server {
   std::optional<Response> refuse(const Request& request) const { return guard_.refuse(request); }
   // The largest body `request` may have (the upload limit for a mesh, else the JSON limit).
   std::uint64_t body_limit(const Request& request) const;
+  std::uint64_t largest_body() const {
+    return std::max(options_.limits.max_upload_bytes, options_.limits.max_json_bytes);
+  }
   // The port Host and Origin must name, once the socket is bound.
   void set_port(int port) { guard_.set_port(port); }
   Progress progress() const;
@@ -121,6 +125,8 @@ class Server {
   Progress progress_;
 };
 
+// A stable name for a file's contents (FNV-1a, 16 hex digits): uploads and their autosaves.
+std::string content_key(const std::string& bytes);
 // A JSON error response.
 Response error_response(int status, const std::string& code, const std::string& message);
 // The HTTP status for a library error (4xx for every input problem).

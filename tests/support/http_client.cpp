@@ -70,8 +70,7 @@ bool HttpConnection::send(const std::string& bytes, std::chrono::milliseconds ti
   const beast::error_code ec = impl_->run(timeout, [&](beast::error_code& result) {
     asio::async_write(impl_->stream, asio::buffer(bytes), [&result](beast::error_code e, std::size_t) { result = e; });
   });
-  if (ec) impl_->ok = false;
-  return !ec;
+  return !ec;  // the server may have answered before it took every byte: read() can still tell
 }
 
 std::optional<HttpAnswer> HttpConnection::read(std::chrono::milliseconds timeout, bool head) {
