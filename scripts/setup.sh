@@ -11,12 +11,11 @@ PACKAGES=(
   libsuitesparse-dev libopenblas-dev libmetis-dev  # CHOLMOD sparse Cholesky over OpenBLAS, METIS ordering
   libembree-dev                            # ray casting strokes onto the mesh
   libcgal-dev                              # mesh readers (OBJ, OFF, PLY, STL) as polygon soups
-  libboost-dev                             # Boost.Graph's max-flow: the cut moved onto the creases
+  libboost-dev                             # Boost.Graph's max-flow (the refined cut); Boost.Beast, the HTTP server of `icutter serve`
   libtbb-dev                               # parallel precomputation
   nlohmann-json3-dev                       # cut files and result JSON
   libcli11-dev libfmt-dev                  # command line and output formatting
   libpng-dev                               # images in the evaluation report
-  libcpp-httplib-dev                       # the HTTP server of `icutter serve`
   nodejs chromium                          # three.js for the web UI (npm, at build time); browser tests
   libgtest-dev libgmock-dev                # tests
   clang libclang-rt-14-dev                 # fuzzing with libFuzzer (scripts/fuzz.sh)

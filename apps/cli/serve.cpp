@@ -1,12 +1,14 @@
 #include "serve.h"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <fmt/core.h>
 #include <ifaddrs.h>
 #include <netinet/in.h>
-#include <pthread.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -50,6 +52,13 @@ std::vector<std::string> own_names() {
   return names;
 }
 
+int signal_pipe[2] = {-1, -1};
+
+void on_signal(int signal) {
+  const char byte = static_cast<char>(signal);
+  (void)!::write(signal_pipe[1], &byte, 1);  // async-signal-safe
+}
+
 std::string random_token() {
   std::random_device device;
   std::string token;
@@ -66,6 +75,37 @@ int run_serve(const ServeCommand& command) {
     fmt::print(stderr, "error: --no-token is only allowed with a loopback --host (127.0.0.1, localhost, ::1)\n");
     return 2;
   }
+  // SIGINT and SIGTERM write their number into a pipe (the handler may run on any thread,
+  // a library's too) that a thread of ours reads: before the server listens the process
+  // ends at once (nothing is open to save); then the server stops and run_serve returns 0.
+  if (::pipe2(signal_pipe, O_CLOEXEC) != 0) throw FileError{"cannot make a pipe for signals", "serve"};
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+  std::atomic<serve::HttpServer*> listening{nullptr};
+  std::atomic<bool> done{false};
+  std::thread waiter([&] {
+    char signal = 0;
+    while (::read(signal_pipe[0], &signal, 1) < 0 && errno == EINTR) {
+    }
+    if (done) return;
+    serve::HttpServer* http = listening.load();
+    if (!http) std::_Exit(128 + signal);
+    http->stop();
+  });
+  struct Join {
+    std::thread& waiter;
+    std::atomic<bool>& done;
+    ~Join() {  // wakes the waiter when no signal came
+      done = true;
+      const char none = 0;
+      (void)!::write(signal_pipe[1], &none, 1);
+      waiter.join();
+    }
+  } join{waiter, done};
+
   serve::ServeOptions options;
   options.state_dir = command.no_autosave ? "" : command.state_dir.empty() ? default_state_dir() : command.state_dir;
   options.limits.max_upload_bytes = command.max_upload_mb << 20;
@@ -93,12 +133,6 @@ int run_serve(const ServeCommand& command) {
   fmt::print("serve: {}\n", summary);
   if (!options.state_dir.empty()) fmt::print("serve: autosaving into {}\n", options.state_dir);
 
-  // SIGINT and SIGTERM are taken by a thread of their own (sigwait), which stops the server.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   serve::HttpServer http(server);
   const int port = http.bind(command.host, command.port);
   if (port < 0) throw FileError{"cannot listen on port " + std::to_string(command.port), command.host};
@@ -109,16 +143,9 @@ int run_serve(const ServeCommand& command) {
   const std::string query = options.access.token.empty() ? "" : "?token=" + options.access.token;
   fmt::print("serve: open http://{}:{}/{} in a browser (Ctrl+C stops)\n", shown, port, query);
   std::fflush(stdout);
-  std::thread waiter([&] {
-    int signal = 0;
-    sigwait(&signals, &signal);
-    http.stop();
-  });
+  listening = &http;
   http.listen();
-  // listen() also returns when the server could not run: wake the waiter with a signal of
-  // its own so that it can be joined.
-  pthread_kill(waiter.native_handle(), SIGTERM);
-  waiter.join();
+  listening = nullptr;
   return 0;
 }
 

@@ -1,5 +1,7 @@
 #include "icutter/psb.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -98,8 +100,14 @@ fs::path psb_all_humans(const fs::path& psb) {
   fs::remove_all(partial, ec);
   fs::create_directories(partial, ec);
   if (ec) throw Error(Status::IoError, "cannot create " + partial.string() + ": " + ec.message());
-  const std::string command = "tar -xJf '" + archive.string() + "' -C '" + partial.string() + "'";
-  if (std::system(command.c_str()) != 0) {
+  // tar itself, with the paths as arguments: no shell sees them.
+  const std::string a = archive.string(), p = partial.string();
+  const char* argv[] = {"tar", "-xJf", a.c_str(), "-C", p.c_str(), nullptr};
+  pid_t child = -1;
+  int status = -1;
+  const bool ran = ::posix_spawnp(&child, "tar", nullptr, nullptr, const_cast<char* const*>(argv), environ) == 0 &&
+                   ::waitpid(child, &status, 0) == child;
+  if (!ran || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     fs::remove_all(partial, ec);
     throw Error(Status::IoError, "cannot unpack " + archive.string() + " with tar");
   }

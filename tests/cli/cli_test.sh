@@ -66,5 +66,24 @@ check "bad method" expect_exit 2 "" -- "$BIN" cut "$MESH" --strokes "$CUTS" --me
 check "help" expect_exit 0 "" -- "$BIN" cut --help
 check "help text" grep -q -- "--strokes" "$DIR/out"
 
+# serve beyond loopback: a warning, and a token every route needs; --no-token refused there.
+check "--no-token beyond loopback" expect_exit 2 "^error: --no-token" -- "$BIN" serve --host 0.0.0.0 --no-token
+"$BIN" serve "$MESH" --host 0.0.0.0 --port 0 --no-autosave > "$DIR/serve.out" 2> "$DIR/serve.err" &
+SERVE_PID=$!
+for _ in $(seq 100); do grep -q "open http" "$DIR/serve.out" && break; sleep 0.1; done
+url=$(grep -o 'http://[^ ]*' "$DIR/serve.out")
+port=$(echo "$url" | sed -E 's|http://[^/]*:([0-9]+)/.*|\1|')
+token=$(echo "$url" | sed -E 's|.*\?token=([0-9a-f]+)$|\1|')
+check "serve warns beyond loopback" grep -q "warning: listening on 0.0.0.0" "$DIR/serve.err"
+check "the address carries a token" test "${#token}" -eq 32
+status() { curl -s -o /dev/null -w '%{http_code}' "$@"; }
+check "no token: 401" test "$(status "http://127.0.0.1:$port/api/state")" = 401
+check "wrong token: 401" test "$(status -H "Authorization: Bearer x$token" "http://127.0.0.1:$port/api/state")" = 401
+check "bearer token: 200" test "$(status -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/state")" = 200
+check "the printed address: 303" test "$(status "http://127.0.0.1:$port/?token=$token")" = 303
+kill "$SERVE_PID"
+wait "$SERVE_PID"
+check "serve stops on SIGTERM with status 0" test $? -eq 0
+
 echo "cli: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
