@@ -1,5 +1,7 @@
 #include "http.h"
 
+#include <malloc.h>
+
 #include <array>
 #include <atomic>
 #include <boost/asio.hpp>
@@ -31,6 +33,7 @@ namespace {
 constexpr std::uint32_t kHeaderBytes = 32 * 1024;  // request line and headers (431 past it)
 constexpr std::size_t kDrainBytes = 8 << 20;       // read and dropped after a refusal, so the client sees it
 constexpr auto kWriteTimeout = std::chrono::seconds(120);
+constexpr std::size_t kTrimAfterBytes = 1 << 20;
 
 int hex_digit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -159,12 +162,16 @@ class Connection : public std::enable_shared_from_this<Connection> {
     request_.body = std::move(parser_->get().body());
     const bool close = !parser_->keep_alive();
     asio::post(impl_.workers, [self = shared_from_this(), close]() mutable {
+      const bool large = self->request_.body.size() > kTrimAfterBytes;
       Response r;
       try {
         r = self->impl_.server.handle(std::move(self->request_));
       } catch (...) {
         r = error_response(500, "InternalError", "the request failed");
       }
+      // Each worker's malloc arena keeps the peak of the largest request it parsed: give the
+      // free pages back after a large one.
+      if (large) ::malloc_trim(0);
       asio::post(self->stream_.get_executor(),
                  [self, close, r = std::move(r)]() mutable { self->send(std::move(r), close); });
     });
