@@ -309,6 +309,34 @@ TEST_F(IoTest, FaceOrderIsKeptInEveryFormat) {
   }
 }
 
+TEST_F(IoTest, MemoryLoadsAsTheFileDoesAndWritesNothing) {
+  const Grid g = make_grid(4, 3);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"g.obj", to_obj(g.points, g.quads)},
+      {"g.OFF", to_off(g.points, g.quads)},
+      {"g.ply", to_ply_binary(g.points, g.quads, true)},
+      {"g.stl", to_stl_binary(g.points, g.triangles, "solid header")},
+  };
+  for (const auto& [name, contents] : cases) {
+    SCOPED_TRACE(name);
+    const Mesh from_file = load_mesh(file(name, contents).string());
+    const Mesh from_memory = load_mesh_from_memory(contents, name);
+    EXPECT_EQ(from_memory.V, from_file.V);
+    EXPECT_EQ(from_memory.F, from_file.F);
+    EXPECT_EQ(from_memory.input_face, from_file.input_face);
+  }
+  EXPECT_EQ(status_of([] { load_mesh_from_memory("v 0 0 0\n", "x.xyz"); }), Status::UnsupportedFormat);
+  EXPECT_EQ(status_of([] { load_mesh_from_memory("", "x.obj"); }), Status::EmptyMesh);
+  EXPECT_EQ(status_of([] { load_mesh_from_memory("OFF\n3 1 0\n0 0 0\n", "x.off"); }), Status::ParseError);
+  LoadOptions small;
+  small.max_file_bytes = 10;
+  EXPECT_EQ(status_of([&] { load_mesh_from_memory(std::string(11, ' '), "x.obj", small); }), Status::TooLarge);
+  const Mesh mesh = load_mesh_from_memory(cases[0].second, "g.obj");
+  EXPECT_EQ(mesh_file_bytes(".OBJ", mesh.V, mesh.F).rfind("# written by icutter", 0), 0u);
+  EXPECT_EQ(status_of([&] { mesh_file_bytes("stl", mesh.V, mesh.F); }), Status::UnsupportedFormat);
+  EXPECT_EQ(seg_file_bytes({0, 3, 1}), "0\n3\n1\n");
+}
+
 TEST_F(IoTest, ExtensionIsCaseInsensitive) {
   const Grid g = make_grid(2, 2);
   EXPECT_EQ(load_mesh(file("UPPER.OBJ", to_obj(g.points, g.quads)).string()).face_count(), 8);
