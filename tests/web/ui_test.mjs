@@ -378,6 +378,29 @@ try {
   await page.close();
   await stop(server);
 
+  // With a token (what a --host beyond loopback requires): the page without it gets 401;
+  // the printed address (?token=) sets the cookie, leaves the address bar clean, and the
+  // page then reads and writes as usual.
+  {
+    const token = 'feedface'.repeat(4);
+    const tokenServer = await serve(['--token', token, '--no-autosave']);
+    const context = await browser.newContext({ viewport: { width: 1200, height: 800 } });
+    const tokenPage = await context.newPage();
+    const refused = await tokenPage.goto(tokenServer.url);
+    check(refused.status() === 401, `token: the page without the token gets ${refused.status()}`);
+    await tokenPage.goto(`${tokenServer.url}?token=${token}`);
+    await tokenPage.waitForFunction(() => window.icutter && window.icutter.getState(), null, { timeout: 60000 });
+    check(!tokenPage.url().includes('token'), `token: the address bar no longer shows it (${tokenPage.url()})`);
+    const cookies = await context.cookies();
+    check(cookies.some((c) => c.name.startsWith('icutter_token_') && c.httpOnly && c.sameSite === 'Strict'),
+      'token: kept in an HttpOnly, SameSite=Strict cookie');
+    const wrote = await tokenPage.evaluate(async () => (await fetch('/api/undo', {
+      method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{}' })).status);
+    check(wrote === 200, `token: the page writes with its cookie (${wrote})`);
+    await context.close();
+    await stop(tokenServer);
+  }
+
   // A real mesh: PSB teddy 161, human segmentation 0.
   const off = path.join(dataDir, 'psb/off/161.off'), segPath = path.join(dataDir, 'psb/seg/161/161_0.seg');
   if (!fs.existsSync(off) || !fs.existsSync(segPath)) {
