@@ -615,3 +615,128 @@ TEST(ServeHttp, SlowClientsCannotHoldTheServer) {
 
 }  // namespace
 }  // namespace icutter::serve
+
+// ---------------------------------------------------------------------------------------
+// Regressions: each an attack that once got through, named after what it did.
+
+namespace icutter::serve {
+namespace {
+
+TEST(ServeRegressions, NonUtf8BytesInAQuotedHeaderOrPathKilledTheServer) {
+  Served s("regression_utf8_headers");
+  const std::string p = std::to_string(s.port);
+  EXPECT_EQ(s.ask("GET", "/", {{"Host", "\xff"}}).status, 403);
+  EXPECT_EQ(s.ask("GET", "/", {{"Host", std::string(99, 'a') + "\xc3\xa9:" + p}}).status, 403);  // cut mid-character
+  EXPECT_EQ(s.ask("POST", "/api/clear", {{"Content-Type", "text/\xff"}}, "{}").status, 415);
+  EXPECT_EQ(s.ask("POST", "/api/clear", {{"Content-Type", "application/json"}, {"Origin", "http://\xff"}}, "{}").status,
+            403);
+  EXPECT_EQ(
+      s.ask("POST", "/api/clear", {{"Content-Type", "application/json"}, {"Content-Encoding", "\xff"}}, "{}").status,
+      415);
+  EXPECT_EQ(s.ask("POST", "/api/%FF", {{"Content-Type", "application/json"}}, "{}").status, 404);
+  // A JSON body with raw bytes that are not UTF-8: its parse error quotes them.
+  EXPECT_EQ(s.ask("POST", "/api/accept", {{"Content-Type", "application/json"}}, "{\"name\":\"\xff\"}").status, 400);
+  EXPECT_EQ(s.ask("GET", "/api/state").status, 200);  // still alive
+}
+
+TEST(ServeRegressions, JsonNested100000DeepOverflowedTheStack) {
+  Served s("regression_deep_json");
+  const int depth = 100'000;
+  std::string rest;
+  for (int k = 0; k < depth; ++k) rest += "{\"a\":";
+  rest += "1" + std::string(depth, '}');
+  const HttpAnswer a =
+      s.ask("POST", "/api/session", {{"Content-Type", "application/json"}}, "{\"cuts\": [], \"rest\": " + rest + "}");
+  EXPECT_EQ(a.status, 400);
+  EXPECT_EQ(error_status(a), "ParseError");
+  std::string arrays = std::string(300'000, '[') + std::string(300'000, ']');
+  EXPECT_EQ(s.ask("POST", "/api/cut", {{"Content-Type", "application/json"}}, arrays).status, 400);
+  EXPECT_EQ(s.ask("GET", "/api/state").status, 200);
+}
+
+TEST(ServeRegressions, AnUploadThatParsedButCouldNotOpenStayedOnDisk) {
+  Served s("regression_upload_left");
+  // Finite coordinates whose products overflow: read fine, refused by the precomputation.
+  const std::string mesh =
+      "v 1e308 1e308 1e308\nv -1e308 1e308 0\nv 0 -1e308 1e308\nv 1e308 0 -1e308\n"
+      "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
+  const std::string before = s.fingerprint();
+  const HttpAnswer a = s.ask("POST", "/api/open?name=huge.obj", {{"Content-Type", "application/octet-stream"}}, mesh);
+  EXPECT_GE(a.status, 400);
+  EXPECT_LT(a.status, 500);
+  EXPECT_EQ(s.fingerprint(), before);
+}
+
+TEST(ServeRegressions, ConcurrentBodiesHadNoTotalBound) {
+  HttpOptions http;
+  http.max_body_bytes_in_flight = 1 << 20;
+  Served s(
+      "regression_bodies_in_flight", [](ServeOptions& o) { o.limits.max_upload_bytes = 1 << 20; }, http);
+  // Two uploads of 700 KB declared at once: the second does not fit beside the first.
+  HttpConnection first(s.port), second(s.port);
+  const Headers upload = {{"Content-Type", "application/octet-stream"}, {"Content-Length", std::to_string(700 << 10)}};
+  ASSERT_TRUE(first.send(request_bytes("POST", "/api/open?name=a.obj", s.port, upload) + "v 0 0 0\n"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(second.send(request_bytes("POST", "/api/open?name=b.obj", s.port, upload)));
+  const std::optional<HttpAnswer> busy = second.read(std::chrono::seconds(5));
+  ASSERT_TRUE(busy);
+  EXPECT_EQ(busy->status, 503);
+  EXPECT_EQ(error_status(*busy), "Busy");
+}
+
+TEST(ServeRegressions, ATrickledBodyHeldItsConnectionForever) {
+  HttpOptions http;
+  http.body_timeout = std::chrono::milliseconds(300);
+  Served s("regression_trickled_body", {}, http);
+  HttpConnection c(s.port);
+  ASSERT_TRUE(c.send(request_bytes("POST", "/api/session", s.port,
+                                   {{"Content-Type", "application/json"}, {"Content-Length", "1000"}})));
+  for (int k = 0; k < 8; ++k) {  // a byte every 200 ms: each pause within the limit, 1.6 s in all
+    c.send(" ");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  const std::optional<HttpAnswer> answer = c.read(std::chrono::seconds(3));
+  ASSERT_TRUE(answer);
+  EXPECT_EQ(answer->status, 408);
+  EXPECT_NE(answer->body.find("too slowly"), std::string::npos) << answer->body;
+}
+
+TEST(ServeRegressions, CleaningTheStateFolderRemovedFilesOfOthers) {
+  const fs::path dir = test::temp_dir("regression_foreign_files");
+  for (int k = 0; k < 5; ++k) std::ofstream(dir / ("notes" + std::to_string(k) + ".json")) << "{}";
+  const fs::path elsewhere = test::temp_dir("regression_foreign_files_elsewhere");
+  for (int k = 0; k < 3; ++k) std::ofstream(elsewhere / ("0123456789abcde" + std::to_string(k) + ".obj")) << "v";
+  fs::create_directory_symlink(elsewhere, dir / "uploads");
+  {
+    Served s("regression_foreign_files_run", [&](ServeOptions& o) {
+      o.state_dir = dir.string();
+      o.limits.max_autosaves = 1;
+      o.limits.max_uploads_bytes = 1;
+    });
+    ASSERT_EQ(s.page_post("/api/cut", demo_cut(0).dump()).status, 200);
+  }
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(fs::exists(dir / ("notes" + std::to_string(k) + ".json"))) << k;
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(fs::exists(elsewhere / ("0123456789abcde" + std::to_string(k) + ".obj")));
+}
+
+TEST(ServeRegressions, AMalformedChunkGotNoAnswer) {
+  Served s("regression_bad_chunk");
+  const std::string head = request_bytes("POST", "/api/clear", s.port,
+                                         {{"Content-Type", "application/json"}, {"Transfer-Encoding", "chunked"}});
+  EXPECT_EQ(s.send(head + "FFFFFFFFFFFFFFFFFFFF\r\n{}\r\n0\r\n\r\n").status, 400);
+  EXPECT_EQ(s.send(head + "zz\r\n{}\r\n0\r\n\r\n").status, 400);
+}
+
+TEST(ServeRegressions, AnotherSitesPageCouldReadAndStartWork) {
+  Served s("regression_cross_site_reads");
+  for (const std::string& site : std::vector<std::string>{"cross-site", "same-site"}) {
+    for (const std::string& target :
+         std::vector<std::string>{"/api/state", "/api/mesh.bin", "/api/export/part?label=0&cap=1", "/api/progress"})
+      EXPECT_EQ(s.ask("GET", target, {{"Sec-Fetch-Site", site}}).status, 403) << target;
+    EXPECT_EQ(s.ask("GET", "/", {{"Sec-Fetch-Site", site}, {"Sec-Fetch-Mode", "navigate"}}).status, 200);
+  }
+  EXPECT_EQ(s.ask("GET", "/api/state", {{"Sec-Fetch-Site", "same-origin"}}).status, 200);
+}
+
+}  // namespace
+}  // namespace icutter::serve

@@ -146,13 +146,15 @@ std::optional<Response> Guard::refuse(const Request& request) const {
   if (!transfer.empty() && transfer != "chunked")
     return error_response(415, "UnsupportedMediaType",
                           "only chunked transfer coding is accepted, not \"" + transfer.substr(0, 40) + "\"");
-  if (request.method == "GET" || request.method == "HEAD") return std::nullopt;
-
+  // Another site's page may link to the page (a navigation), but neither read nor write the API.
+  const bool api = request.path.rfind("/api/", 0) == 0;
+  const bool safe = request.method == "GET" || request.method == "HEAD";
   const std::string site = lower(header(request, "sec-fetch-site"));
-  if (!site.empty() && site != "same-origin" && site != "none")
+  if ((api || !safe) && !site.empty() && site != "same-origin" && site != "none")
     return error_response(
         403, "CrossSiteRequest",
-        "a page of another site (Sec-Fetch-Site: " + site.substr(0, 40) + ") cannot change this session");
+        "a page of another site (Sec-Fetch-Site: " + site.substr(0, 40) + ") cannot use this session");
+  if (safe) return std::nullopt;
   if (request.headers.count("origin") && !origin_allowed(header(request, "origin")))
     return error_response(
         403, "CrossSiteRequest",

@@ -7,6 +7,8 @@
 //   - With a token (required beyond loopback), every request carries it: the page's cookie
 //     (set when the printed address ?token=... is opened), or "Authorization: Bearer T"
 //     (401 Unauthorized).
+//   - No page of another site may use the API, not even to read (Sec-Fetch-Site must be
+//     same-origin, none or absent for /api/*; a link to the page itself is fine).
 //   - A request that changes anything (any method but GET and HEAD) must come from this
 //     origin: Sec-Fetch-Site same-origin or absent, Origin absent or this server's
 //     (403 CrossSiteRequest); it must say what it sends with a type no form or simple

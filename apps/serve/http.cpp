@@ -22,7 +22,8 @@ struct HttpServer::Impl {
   Server& server;
   HttpOptions options;
   std::atomic<int> connections{0};
-  asio::io_context ioc;  // one thread reads and writes every socket (listen())
+  std::atomic<std::uint64_t> body_bytes{0};  // of the bodies being read or handled
+  asio::io_context ioc;                      // one thread reads and writes every socket (listen())
   tcp::acceptor acceptor;
   asio::thread_pool workers;  // runs Server::handle
   std::optional<asio::steady_timer> retry;
@@ -34,6 +35,7 @@ constexpr std::uint32_t kHeaderBytes = 32 * 1024;  // request line and headers (
 constexpr std::size_t kDrainBytes = 8 << 20;       // read and dropped after a refusal, so the client sees it
 constexpr auto kWriteTimeout = std::chrono::seconds(120);
 constexpr std::size_t kTrimAfterBytes = 1 << 20;
+constexpr std::uint64_t kMinBodyRate = 64 << 10;  // bytes a second, on average, past body_timeout
 
 int hex_digit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -77,7 +79,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   Connection(tcp::socket socket, HttpServer::Impl& impl) : stream_(std::move(socket)), impl_(impl) {
     ++impl_.connections;
   }
-  ~Connection() { --impl_.connections; }
+  ~Connection() {
+    release();
+    --impl_.connections;
+  }
 
   void start() { read_header(impl_.options.header_timeout); }
 
@@ -104,7 +109,15 @@ class Connection : public std::enable_shared_from_this<Connection> {
         ec != bhttp::error::end_of_stream && ec != bhttp::error::partial_message)
       return send(error_response(400, "BadRequest", "the request could not be read: " + ec.message()), true);
     if (ec) return close();  // the client left, or sent no header within the deadline
+    try {
+      admit();
+    } catch (const std::exception&) {
+      send(error_response(400, "BadRequest", "the request could not be read"), true);
+    }
+  }
 
+  // The request's headers are in: refuse it, answer it, or read its body.
+  void admit() {
     const auto& header = parser_->get();
     request_ = Request{};
     request_.method = std::string(header.method_string());
@@ -125,6 +138,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
           "the request body is over the limit of " + std::to_string(limit >> 20) + " MiB for " + request_.path);
     };
     if (parser_->content_length() && *parser_->content_length() > limit) return send(too_large(), true);
+    if (!reserve(parser_->content_length().value_or(0))) return send(too_much_at_once(), true);
     parser_->body_limit(limit);  // chunked bodies too
     if (parser_->is_done()) return dispatch();
     const auto expect = request_.headers.find("expect");
@@ -139,8 +153,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
     read_body();
   }
 
-  // The body piece by piece: the deadline is the longest pause, not the whole upload.
+  // The body piece by piece: no pause may be longer than body_timeout, and past that the
+  // body must keep an average of kMinBodyRate (a trickle cannot hold its slot for long).
   void read_body() {
+    if (!body_started_) body_started_ = std::chrono::steady_clock::now();
     stream_.expires_after(impl_.options.body_timeout);
     bhttp::async_read_some(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
       if (ec == bhttp::error::body_limit)
@@ -151,10 +167,37 @@ class Connection : public std::enable_shared_from_this<Connection> {
                           true);
       if (ec == beast::error::timeout)
         return self->send(error_response(408, "Timeout", "the request body stopped arriving"), true);
+      if (ec && ec.category() == bhttp::make_error_code(bhttp::error::bad_chunk).category())
+        return self->send(error_response(400, "BadRequest", "the request body could not be read: " + ec.message()),
+                          true);
       if (ec) return self->close();
+      const std::size_t received = self->parser_->get().body().size();
+      if (!self->reserve(received)) return self->send(too_much_at_once(), true);
+      const auto allowed = self->impl_.options.body_timeout + std::chrono::milliseconds(received * 1000 / kMinBodyRate);
+      if (std::chrono::steady_clock::now() - *self->body_started_ > allowed)
+        return self->send(error_response(408, "Timeout", "the request body arrives too slowly"), true);
       if (!self->parser_->is_done()) return self->read_body();
       self->dispatch();
     });
+  }
+
+  // Counts `bytes` of this request's body against what all requests may hold at once.
+  bool reserve(std::uint64_t bytes) {
+    if (bytes <= reserved_) return true;
+    const std::uint64_t more = bytes - reserved_;
+    if (impl_.body_bytes.fetch_add(more) + more > impl_.options.max_body_bytes_in_flight) {
+      impl_.body_bytes -= more;
+      return false;
+    }
+    reserved_ = bytes;
+    return true;
+  }
+  void release() {
+    impl_.body_bytes -= reserved_;
+    reserved_ = 0;
+  }
+  static Response too_much_at_once() {
+    return error_response(503, "Busy", "the server is receiving too many large requests at once; try again");
   }
 
   void dispatch() {
@@ -172,6 +215,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
       // Each worker's malloc arena keeps the peak of the largest request it parsed: give the
       // free pages back after a large one.
       if (large) ::malloc_trim(0);
+      self->release();
       asio::post(self->stream_.get_executor(),
                  [self, close, r = std::move(r)]() mutable { self->send(std::move(r), close); });
     });
@@ -230,6 +274,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   bool head_ = false;
   std::array<char, 8192> scratch_;
   std::size_t drained_ = 0;
+  std::optional<std::chrono::steady_clock::time_point> body_started_;
+  std::uint64_t reserved_ = 0;  // bytes of impl_.body_bytes that are this request's
 };
 
 void accept(HttpServer::Impl& impl) {
@@ -285,7 +331,14 @@ int HttpServer::bind(const std::string& host, int port) {
 void HttpServer::listen() {
   if (!impl_->acceptor.is_open()) return;
   accept(*impl_);
-  impl_->ioc.run();
+  for (;;) {
+    try {
+      impl_->ioc.run();
+      return;
+    } catch (const std::exception&) {
+      // A handler that threw lost its connection; the others go on.
+    }
+  }
 }
 
 void HttpServer::stop() {

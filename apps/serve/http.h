@@ -7,6 +7,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -16,11 +17,12 @@
 namespace icutter::serve {
 
 struct HttpOptions {
-  std::chrono::milliseconds header_timeout{10'000};  // from the first byte of a request to its blank line
-  std::chrono::milliseconds body_timeout{30'000};    // the body's longest pause
-  std::chrono::milliseconds idle_timeout{15'000};    // a kept-alive connection with no request
-  int max_connections = 256;                         // more get 503 at once
-  int workers = 8;                                   // requests computed at the same time
+  std::chrono::milliseconds header_timeout{10'000};     // from the first byte of a request to its blank line
+  std::chrono::milliseconds body_timeout{30'000};       // the body's longest pause
+  std::chrono::milliseconds idle_timeout{15'000};       // a kept-alive connection with no request
+  int max_connections = 256;                            // more get 503 at once
+  int workers = 8;                                      // requests computed at the same time
+  std::uint64_t max_body_bytes_in_flight = 1ull << 30;  // all bodies being read or handled (503 past it)
 };
 
 class HttpServer {

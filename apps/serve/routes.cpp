@@ -13,10 +13,21 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// Deeper JSON than any cut file needs (a cut file is at most 6 levels deep) is refused as it
+// is parsed: copying or destroying a value nested 100,000 deep overflows the stack.
+constexpr int kMaxJsonDepth = 32;
+
 json parse_body(const Request& request) {
   if (request.body.empty()) return json::object();
+  const json::parser_callback_t shallow = [](int depth, json::parse_event_t event, json&) {
+    if (depth > kMaxJsonDepth &&
+        (event == json::parse_event_t::object_start || event == json::parse_event_t::array_start))
+      throw Error(Status::ParseError,
+                  "the request body is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    return true;
+  };
   try {
-    return json::parse(request.body);
+    return json::parse(request.body, shallow);
   } catch (const json::exception& e) {
     throw Error(Status::ParseError, std::string("the request body is not valid JSON: ") + e.what());
   }

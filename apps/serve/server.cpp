@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <string_view>
 
 #include "assets.h"
 #include "icutter/demo.h"
@@ -42,6 +43,31 @@ double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+bool is_hex_key(std::string_view text) {
+  return text.size() == 16 && std::all_of(text.begin(), text.end(), [](char c) {
+           return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f');
+         });
+}
+
+// "<name>-<16 hex digits>.json" (a path's or an upload's) or "demo-r<digits>.json".
+bool is_autosave_name(const std::string& file) {
+  if (file.size() < 5 || file.compare(file.size() - 5, 5, ".json") != 0) return false;
+  const std::string stem = file.substr(0, file.size() - 5);
+  const auto dash = stem.rfind('-');
+  if (dash == std::string::npos) return false;
+  const std::string key = stem.substr(dash + 1);
+  return is_hex_key(key) || (stem.rfind("demo-r", 0) == 0 && key.size() > 1 && key[0] == 'r' &&
+                             std::all_of(key.begin() + 1, key.end(), ::isdigit));
+}
+
+// "<16 hex digits>.<mesh extension>".
+bool is_upload_name(const std::string& file) {
+  const auto dot = file.find('.');
+  const std::string ext = dot == std::string::npos ? "" : file.substr(dot);
+  return dot == 16 && is_hex_key(std::string_view(file).substr(0, 16)) &&
+         (ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl");
+}
+
 }  // namespace
 
 std::string content_key(const std::string& bytes) {
@@ -51,7 +77,8 @@ std::string content_key(const std::string& bytes) {
 Response error_response(int status, const std::string& code, const std::string& message) {
   Response r;
   r.status = status;
-  r.body = json{{"error", {{"status", code}, {"message", message}}}}.dump();
+  // Messages may quote what the client sent (a Host, a path): never let its bytes throw.
+  r.body = json_text(json{{"error", {{"status", code}, {"message", message}}}});
   return r;
 }
 
@@ -150,19 +177,21 @@ void Server::trim_state_dir() {
     std::uintmax_t size;
     bool referred;  // an autosave holds cuts on it
   };
-  auto list = [](const fs::path& folder, auto keep) {
+  // Only files of our own naming, never through a symlink (the folder may hold others').
+  auto list = [](const fs::path& folder, auto ours) {
     std::vector<Entry> entries;
     std::error_code ec;
+    if (fs::is_symlink(folder, ec)) return entries;
     for (const auto& e : fs::directory_iterator(folder, ec)) {
       std::error_code e2;
-      if (!e.is_regular_file(e2) || !keep(e.path())) continue;
+      if (e.is_symlink(e2) || !e.is_regular_file(e2) || !ours(e.path().filename().string())) continue;
       entries.push_back({e.path(), e.last_write_time(e2), e.file_size(e2), false});
     }
     std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.time < b.time; });
     return entries;
   };
   const fs::path dir(options_.state_dir);
-  std::vector<Entry> saves = list(dir, [](const fs::path& p) { return p.extension() == ".json"; });
+  std::vector<Entry> saves = list(dir, is_autosave_name);
   std::size_t kept = saves.size();
   std::set<std::string> referred;  // upload keys with an autosave: "<stem>-<key>.json"
   for (const Entry& a : saves) {
@@ -174,7 +203,7 @@ void Server::trim_state_dir() {
     const std::string stem = a.path.stem().string();
     if (const auto dash = stem.rfind('-'); dash != std::string::npos) referred.insert(stem.substr(dash + 1));
   }
-  std::vector<Entry> uploads = list(dir / "uploads", [](const fs::path&) { return true; });
+  std::vector<Entry> uploads = list(dir / "uploads", is_upload_name);
   std::uintmax_t total = 0;
   for (Entry& u : uploads) {
     total += u.size;
@@ -236,15 +265,20 @@ Response Server::open_upload(Request& request) {
     load.max_file_bytes = std::max<std::uint64_t>(load.max_file_bytes, options_.limits.max_upload_bytes);
     Mesh mesh = options_.state_dir.empty() ? load_mesh_from_memory(std::move(request.body), name, load)
                                            : load_mesh_from_memory(request.body, name, load);
-    if (!options_.state_dir.empty()) {
-      const fs::path folder = fs::path(options_.state_dir) / "uploads";
-      fs::create_directories(folder);
-      write_file_atomic((folder / (key + ext)).string(), request.body);
+    set_progress("precomputing", 0.1);
+    std::string summary = open_mesh(std::move(mesh), name, "upload:" + key, key);
+    if (!options_.state_dir.empty()) {  // kept only now that it opened
+      try {
+        const fs::path folder = fs::path(options_.state_dir) / "uploads";
+        fs::create_directories(folder);
+        write_file_atomic((folder / (key + ext)).string(), request.body);
+      } catch (const std::exception& e) {
+        summary += std::string("; the upload could not be kept in the state folder: ") + e.what();
+      }
       request.body.clear();
       request.body.shrink_to_fit();
+      trim_state_dir();
     }
-    set_progress("precomputing", 0.1);
-    const std::string summary = open_mesh(std::move(mesh), name, "upload:" + key, key);
     std::lock_guard lock(progress_mutex_);
     progress_ = {false, "done", 1, ""};
     Response r;
