@@ -9,3 +9,8 @@ foreach(target obj off ply stl cutfile pipeline)
   target_link_libraries(fuzz_${target} PRIVATE icutter_fuzz_support icutter)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# `icutter serve`'s requests, from raw bytes through the guard and the routes.
+add_executable(fuzz_serve fuzz_serve.cpp)
+target_link_libraries(fuzz_serve PRIVATE icutter_fuzz_support icutter_serve Boost::headers)
+target_link_options(fuzz_serve PRIVATE -fsanitize=fuzzer)

@@ -3,12 +3,12 @@
 # (default 30), one after another, on a working copy of its seed corpus fuzz/corpus/<target>.
 # Findings are written to BUILD/fuzz-artifacts/<target>/; the script fails if any target
 # finds one. Usage: scripts/fuzz.sh [seconds] [build-dir]     (default: 30, build-fuzz)
-# ICUTTER_FUZZ_TARGETS="obj ply" picks targets (default: obj off ply stl cutfile pipeline).
+# ICUTTER_FUZZ_TARGETS="obj ply" picks targets (default: obj off ply stl cutfile pipeline serve).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-30}
 BUILD_DIR=${2:-build-fuzz}
-read -r -a TARGETS <<< "${ICUTTER_FUZZ_TARGETS:-obj off ply stl cutfile pipeline}"
+read -r -a TARGETS <<< "${ICUTTER_FUZZ_TARGETS:-obj off ply stl cutfile pipeline serve}"
 
 mkdir -p "$BUILD_DIR"
 CC=${FUZZ_CC:-clang} CXX=${FUZZ_CXX:-clang++} cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -26,6 +26,7 @@ for target in "${TARGETS[@]}"; do
   cp -n fuzz/corpus/"$target"/* "$corpus"/ 2> /dev/null || true
   max_len=4096
   [ "$target" = pipeline ] && max_len=16384
+  [ "$target" = serve ] && max_len=8192
   echo "fuzz: $target for ${SECONDS_EACH}s"
   if ! nice -n 10 "$BUILD_DIR/fuzz/fuzz_$target" -max_total_time="$SECONDS_EACH" -max_len=$max_len -timeout=20 \
     -rss_limit_mb=3000 -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus" \

@@ -78,7 +78,7 @@ const Asset* find_asset(const std::string& path) {
 ]=] @ONLY)
 set_source_files_properties(${generated} PROPERTIES OBJECT_DEPENDS "${asset_files}")
 
-add_library(icutter_serve STATIC document.cpp server.cpp routes.cpp guard.cpp http.cpp ${generated})
+add_library(icutter_serve STATIC document.cpp server.cpp routes.cpp guard.cpp http_request.cpp http.cpp ${generated})
 target_include_directories(icutter_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(icutter_serve PRIVATE -Wall -Wextra)
 target_link_libraries(icutter_serve PUBLIC icutter PRIVATE Boost::headers Threads::Threads)

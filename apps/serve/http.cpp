@@ -10,6 +10,8 @@
 #include <cctype>
 #include <optional>
 
+#include "http_request.h"
+
 namespace icutter::serve {
 
 namespace asio = boost::asio;
@@ -36,43 +38,6 @@ constexpr std::size_t kDrainBytes = 8 << 20;       // read and dropped after a r
 constexpr auto kWriteTimeout = std::chrono::seconds(120);
 constexpr std::size_t kTrimAfterBytes = 1 << 20;
 constexpr std::uint64_t kMinBodyRate = 64 << 10;  // bytes a second, on average, past body_timeout
-
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
-}
-
-std::string url_decode(std::string_view s, bool plus_is_space) {
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && hex_digit(s[i + 1]) >= 0 && hex_digit(s[i + 2]) >= 0) {
-      out += static_cast<char>(hex_digit(s[i + 1]) * 16 + hex_digit(s[i + 2]));
-      i += 2;
-    } else {
-      out += plus_is_space && s[i] == '+' ? ' ' : s[i];
-    }
-  }
-  return out;
-}
-
-// "/path?a=1&b=x%20y" -> path and query (decoded).
-void parse_target(std::string_view target, Request& request) {
-  const std::size_t q = target.find('?');
-  request.path = url_decode(target.substr(0, q), false);
-  if (q == std::string_view::npos) return;
-  std::string_view rest = target.substr(q + 1);
-  while (!rest.empty()) {
-    const std::size_t amp = rest.find('&');
-    const std::string_view item = rest.substr(0, amp);
-    const std::size_t eq = item.find('=');
-    if (!item.empty())
-      request.query[url_decode(item.substr(0, eq), true)] =
-          eq == std::string_view::npos ? "" : url_decode(item.substr(eq + 1), true);
-    rest = amp == std::string_view::npos ? std::string_view() : rest.substr(amp + 1);
-  }
-}
 
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
@@ -122,12 +87,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     request_ = Request{};
     request_.method = std::string(header.method_string());
     parse_target(std::string_view(header.target().data(), header.target().size()), request_);
-    for (const auto& field : header) {
-      std::string name(field.name_string());
-      for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      std::string& value = request_.headers[name];
-      value += value.empty() ? std::string(field.value()) : ", " + std::string(field.value());
-    }
+    for (const auto& field : header)
+      add_header(request_, std::string_view(field.name_string().data(), field.name_string().size()),
+                 std::string_view(field.value().data(), field.value().size()));
     head_ = request_.method == "HEAD";
     if (std::optional<Response> refusal = impl_.server.refuse(request_)) return send(std::move(*refusal), true);
 
