@@ -1,4 +1,5 @@
 // The simulated user, the PSB folder, the renderer and `run_eval` end to end.
+#include <map>
 #include <gtest/gtest.h>
 #include <png.h>
 #include <unistd.h>
@@ -356,6 +357,27 @@ TEST(EvalPsb, ModelsSpreadOverCategoriesAndFilter) {
   EXPECT_EQ(psb_category(265), "");  // Spring is not part of the benchmark
 }
 
+TEST(Psb, TheTuningAndJudgingHalvesAreFourModelsOfEveryCategoryEach) {
+  std::map<std::string, std::pair<int, int>> per_category;  // tune, judge
+  for (int id = 1; id <= 400; ++id) {
+    const bool tune = in_split(id, PsbSplit::Tune), judge = in_split(id, PsbSplit::Judge);
+    EXPECT_FALSE(tune && judge) << id;
+    EXPECT_TRUE(in_split(id, PsbSplit::All));
+    if (psb_category(id).empty()) continue;
+    per_category[psb_category(id)].first += tune;
+    per_category[psb_category(id)].second += judge;
+  }
+  EXPECT_EQ(per_category.size(), 19u);
+  for (const auto& [name, counts] : per_category) {
+    EXPECT_EQ(counts.first, 4) << name;
+    EXPECT_EQ(counts.second, 4) << name;
+  }
+  EXPECT_TRUE(in_split(1, PsbSplit::Tune) && in_split(4, PsbSplit::Tune) && in_split(21, PsbSplit::Tune));
+  EXPECT_TRUE(in_split(5, PsbSplit::Judge) && in_split(8, PsbSplit::Judge) && !in_split(9, PsbSplit::Judge));
+  EXPECT_EQ(parse_psb_split("judge"), PsbSplit::Judge);
+  EXPECT_THROW(parse_psb_split("half"), Error);
+}
+
 // The first `limit` strokes of a category of the PSB folder that holds `off` (`off`'s path).
 EvalOptions psb_options(const std::filesystem::path& off, const char* category, int limit, int variants) {
   EvalOptions options;
@@ -435,8 +457,11 @@ TEST(EvalPsb, RunIsDeterministicAndScoresMatchTheOutcomes) {
   EXPECT_TRUE(std::regex_match(
       line,
       std::regex(
-          R"(psb: success=[0-9]\.[0-9]{3} medianIoU=[0-9]\.[0-9]{3} RIerr=[0-9]\.[0-9]{4} cases=12 failures=[0-9]+)")))
+          R"(psb: success=[0-9]\.[0-9]{3} medianIoU=[0-9]\.[0-9]{3} RIerr=[0-9]\.[0-9]{4} cases=12 failures=[0-9]+ balanced=[0-9]\.[0-9]{3})")))
       << line;
+  double rates = 0;  // the category-balanced success: each category's rate, averaged
+  for (const auto& [name, counts] : s[0].per_category) rates += double(counts.first) / counts.second;
+  EXPECT_NEAR(s[0].balanced, rates / s[0].per_category.size(), 1e-12);
   ASSERT_FALSE(a.full.empty());
   for (const FullSegmentation& f : a.full) {
     EXPECT_LE(f.made, f.planned);

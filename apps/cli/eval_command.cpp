@@ -22,6 +22,11 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
       ->check(CLI::NonNegativeNumber);
   e->add_option("--seed", c.seed, "Seed of the stroke roughening")->capture_default_str();
   e->add_option("--category", c.category, "Only this category (e.g. Human, Fourleg)");
+  e->add_option("--split", c.split,
+                "Only one half of the models: tune ((id - 1) % 20 in 0..3) or judge (4..7); a change tuned on one "
+                "is judged on the other")
+      ->check(CLI::IsMember({"all", "tune", "judge"}))
+      ->capture_default_str();
   std::string known;
   for (const std::string& n : eval_method_names()) known += (known.empty() ? "" : ", ") + n;
   e->add_option("--methods", c.methods,
@@ -98,6 +103,7 @@ int run_eval_command(const EvalCommand& c) {
   options.limit = c.limit;
   options.seed = c.seed;
   options.category = c.category;
+  options.split = parse_psb_split(c.split);
   for (const std::string& name : c.methods) options.methods.push_back(eval_method(name));
   options.variants = c.variants;
   options.offset_px = c.offset_px;

@@ -13,6 +13,7 @@ struct EvalCommand {
   int limit = 0;
   unsigned seed = 1;
   std::string category;
+  std::string split = "all";  // all, tune or judge
   std::vector<std::string> methods;
   int variants = 3;
   double offset_px = 4, wobble_px = 4, end_change = 0.15;  // the roughening (EvalOptions)

@@ -15,6 +15,7 @@
 
 #include "icutter/cutfile.h"
 #include "icutter/metrics.h"
+#include "icutter/psb.h"
 #include "icutter/session.h"
 
 namespace icutter {
@@ -46,6 +47,7 @@ struct EvalOptions {
   int limit = 0;                    // at most this many stroke cases (models in psb_models order); 0: all
   unsigned seed = 1;                // of the stroke roughening
   std::string category;             // only this category; "": all
+  PsbSplit split = PsbSplit::All;   // only the models of one half (tune on one, judge on the other)
   std::vector<EvalMethod> methods;  // the first is the default method; empty: the five of the paper
   int variants = 3;                 // roughened strokes per part
   double offset_px = 4;             // each variant: offset uniform in [-offset, offset]
@@ -156,6 +158,9 @@ struct MethodSummary {
   int cases = 0, successes = 0, errors = 0;
   double success = 0, median_iou = 0, mean_rand_error = 0, mean_cut_discrepancy = 0;
   std::vector<std::pair<std::string, std::pair<int, int>>> per_category;  // name, (successes, cases)
+  // The mean of the per-category success rates: every kind of shape counts alike, not the
+  // categories with the most parts.
+  double balanced = 0;
   // Robustness over the variants of one part: mean of (max - min) IoU, and the share of
   // parts whose variants all succeed or all fail.
   double mean_iou_range = 0, parts_consistent = 0;

@@ -54,6 +54,25 @@ std::vector<fs::path> segmentations(const fs::path& dir, int id) {
 
 }  // namespace
 
+bool in_split(int id, PsbSplit split) {
+  const int k = (id - 1) % 20;
+  switch (split) {
+    case PsbSplit::Tune:
+      return k >= 0 && k <= 3;
+    case PsbSplit::Judge:
+      return k >= 4 && k <= 7;
+    default:
+      return true;
+  }
+}
+
+PsbSplit parse_psb_split(const std::string& name) {
+  if (name == "all") return PsbSplit::All;
+  if (name == "tune") return PsbSplit::Tune;
+  if (name == "judge") return PsbSplit::Judge;
+  throw Error(Status::InvalidCutFile, "the split must be all, tune or judge, not \"" + name + "\"");
+}
+
 std::vector<PsbModel> psb_models(const fs::path& psb, const fs::path& seg_dir, const std::string& category) {
   const fs::path off = psb / "off";
   std::error_code ec;

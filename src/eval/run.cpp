@@ -469,7 +469,8 @@ EvalResults run_eval(const EvalOptions& options) {
     for (const char* name : {"icutter", "naive", "cross-boundary", "uniform", "cotangent"})
       methods.push_back(eval_method(name));
   const fs::path segs = options.seg_dir.empty() ? psb_all_humans(options.psb) : options.seg_dir;
-  const std::vector<PsbModel> models = psb_models(options.psb, segs, options.category);
+  std::vector<PsbModel> models = psb_models(options.psb, segs, options.category);
+  std::erase_if(models, [&](const PsbModel& m) { return !in_split(m.id, options.split); });
   if (models.empty())
     throw Error(Status::FileNotFound, "no PSB model with a segmentation under " + options.psb.string() +
                                           (options.category.empty() ? "" : " in category " + options.category));

@@ -75,8 +75,13 @@ std::vector<MethodSummary> summarize(const EvalResults& results) {
     s.median_iou = median(ious);
     s.mean_rand_error = finite_mean(rand_errors);
     s.mean_cut_discrepancy = finite_mean(cds);
+    double category_sum = 0;
     for (const std::string& name : psb_categories())
-      if (per_category.count(name)) s.per_category.emplace_back(name, per_category[name]);
+      if (per_category.count(name)) {
+        s.per_category.emplace_back(name, per_category[name]);
+        category_sum += double(per_category[name].first) / per_category[name].second;
+      }
+    s.balanced = s.per_category.empty() ? 0 : category_sum / s.per_category.size();
     double range = 0;
     int consistent = 0;
     for (const auto& [key, v] : by_part) {
@@ -134,10 +139,11 @@ FullSummary summarize_full(const EvalResults& results, const std::string& catego
 std::string summary_markdown(const EvalResults& results) {
   const std::vector<MethodSummary> methods = summarize(results);
   std::ostringstream out;
-  out << "| method | success (IoU >= 0.9) | median IoU | mean 1-RI | mean CD | errors | IoU range over variants | "
-         "parts all-or-none |\n|---|---|---|---|---|---|---|---|\n";
+  out << "| method | success (IoU >= 0.9) | category-balanced | median IoU | mean 1-RI | mean CD | errors | IoU range "
+         "over variants | parts all-or-none |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const MethodSummary& s : methods)
     out << "| " << s.method << " | " << fixed(100 * s.success, 1) << "% (" << s.successes << "/" << s.cases << ") | "
+        << fixed(100 * s.balanced, 1) << "% | "
         << fixed(s.median_iou, 5) << " | " << fixed(s.mean_rand_error, 4) << " | " << fixed(s.mean_cut_discrepancy, 3)
         << " | " << s.errors << " | " << fixed(s.mean_iou_range, 3) << " | " << fixed(100 * s.parts_consistent, 1)
         << "% of " << s.parts << " |\n";
@@ -235,7 +241,7 @@ std::string summary_line(const EvalResults& results) {
   const MethodSummary s = methods.empty() ? MethodSummary{} : methods[0];
   return "psb: success=" + fixed(s.success, 3) + " medianIoU=" + fixed(s.median_iou, 3) +
          " RIerr=" + fixed(s.mean_rand_error, 4) + " cases=" + std::to_string(s.cases) +
-         " failures=" + std::to_string(s.cases - s.successes);
+         " failures=" + std::to_string(s.cases - s.successes) + " balanced=" + fixed(s.balanced, 3);
 }
 
 }  // namespace icutter

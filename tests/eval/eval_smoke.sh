@@ -12,7 +12,7 @@ fi
 out=$("$bin" eval "$data/psb" --limit 10 -q -j2)
 echo "$out"
 last=$(echo "$out" | tail -n 1)
-re='^psb: success=([0-9]+\.[0-9]+) medianIoU=([0-9]+\.[0-9]+) RIerr=([0-9]+\.[0-9]+) cases=10 failures=([0-9]+)$'
+re='^psb: success=([0-9]+\.[0-9]+) medianIoU=([0-9]+\.[0-9]+) RIerr=([0-9]+\.[0-9]+) cases=10 failures=([0-9]+) balanced=([0-9]+\.[0-9]+)$'
 if [[ ! $last =~ $re ]]; then
   echo "FAIL: last line has the wrong form: $last"
   exit 1
@@ -36,3 +36,15 @@ if "$bin" eval "$data/psb" --limit 10 -q --view-fill 0 >/dev/null 2>&1; then
   exit 1
 fi
 echo "ok: --view-fill"
+# The judging half: only models with (id - 1) % 20 in 4..7 (Human 5 first).
+judge=$("$bin" eval "$data/psb" --limit 10 -j2 --no-full --split judge 2>&1)
+if ! grep -qE '^model 5 ' <<< "$judge" || grep -qE '^model (1|2|3|4|21) ' <<< "$judge"; then
+  echo "FAIL: --split judge ran other models:"; grep '^model' <<< "$judge"; exit 1
+fi
+if [[ ! $(tail -n 1 <<< "$judge") =~ $re ]]; then
+  echo "FAIL: --split judge: last line has the wrong form"; exit 1
+fi
+if "$bin" eval "$data/psb" --limit 10 -q --split half >/dev/null 2>&1; then
+  echo "FAIL: --split half was accepted"; exit 1
+fi
+echo "ok: --split"
