@@ -153,6 +153,11 @@ const MethodTable& methods() {
         no_plane_walk);
     add("plane-across-pairs", "[choice] the drawn cut's plane faces along the pairs' T_b -> T_f (stop 26's)",
         [](EvalMethod& x) { x.cut.refine_plane_normal = CutPlaneNormal::AcrossPairs; });
+    add("no-retreat", "[choice] a stroke whose pairs all miss is not sampled again with its missing points moved in",
+        [](EvalMethod& x) { x.sampling.retreat_steps = 0; });
+    add("no-across-outline",
+        "[choice] a stroke right along the outline takes no missing point over the surface",
+        [](EvalMethod& x) { x.sampling.across_outline = false; });
     add("part-foreground", "[choice] the part is the side holding the T_f, not the smaller one",
         [](EvalMethod& x) { x.part_holds_foreground = true; });
     return m;
