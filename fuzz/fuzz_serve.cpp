@@ -1,7 +1,8 @@
-// libFuzzer target: `icutter serve`'s request handling from raw bytes: Beast's parser, as the
-// socket front (apps/serve/http.cpp) uses it, the target and headers made into a Request,
-// the guard, and every route on a small demo document. An answer must be a 2xx-4xx status,
-// with a JSON error for a 4xx; a crash, an exception or a 5xx is a finding.
+// libFuzzer target: `icutter serve`'s request handling from raw bytes: Beast's request
+// parser (in one piece, where the socket front reads piece by piece), the target and
+// headers made into a Request as the front makes them, the guard, and every route on a
+// small demo document. The front's own connection logic is tested in serve_test_security. An answer must be a 2xx-4xx
+// status, with a JSON error for a 4xx; a crash, an exception or a 5xx is a finding.
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <exception>
@@ -40,8 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   parser.body_limit(server().largest_body());
   boost::beast::error_code ec;
   std::size_t used = 0;
-  while (used < size && !parser.is_done() && !ec)
-    used += parser.put(boost::asio::buffer(data + used, size - used), ec);
+  while (used < size && !parser.is_done() && !ec) used += parser.put(boost::asio::buffer(data + used, size - used), ec);
   if (!parser.is_done() && !ec) parser.put_eof(ec);
   if (!parser.is_header_done()) return 0;  // the front answers 400 or waits for more
   const auto& message = parser.get();

@@ -135,7 +135,7 @@ TEST(ServeGuard, HostMustNameThisServer) {
       const HttpAnswer a = s.ask("GET", target, {{"Host", host}});
       EXPECT_EQ(a.status, 403) << host << " " << target;
       EXPECT_EQ(error_status(a), "HostNotAllowed");
-      EXPECT_EQ(a.body.find(s.dir.string()), std::string::npos);  // no path leaks
+      EXPECT_EQ(a.body.find("\"state\""), std::string::npos);  // nothing of the session
     }
     for (const auto& [target, body] : writes()) {
       const HttpAnswer a =
@@ -481,6 +481,7 @@ TEST(ServeDisk, UploadsAndAutosavesAreBoundedAndTheOpenOnesKept) {
   options.demo_resolution = kResolution;
   options.limits.max_uploads_bytes = 3 * (obj.size() + 16);  // three uploads
   options.limits.max_autosaves = 2;
+  options.limits.keep_recent = std::chrono::seconds(0);  // every file here is new
   Server server(options);
   server.open_demo();
   auto upload = [&](int k, bool cut) {
@@ -571,6 +572,41 @@ TEST(ServeHttp, EveryAnswerSaysNosniffAndMayNotBeFramed) {
     EXPECT_EQ(answers[k].header("cache-control"), "no-store") << k;
     EXPECT_TRUE(answers[k].header("access-control-allow-origin").empty()) << k;
   }
+}
+
+TEST(ServeHttp, HeadAnswersTheHeadersOfAGetAndTheConnectionGoesOn) {
+  Served s("http_head");
+  HttpConnection c(s.port);
+  ASSERT_TRUE(c.send(request_bytes("HEAD", "/api/mesh.bin", s.port) + request_bytes("GET", "/api/mesh.bin", s.port)));
+  const std::optional<HttpAnswer> head = c.read(std::chrono::seconds(10), true);
+  const std::optional<HttpAnswer> get = c.read(std::chrono::seconds(10));
+  ASSERT_TRUE(head && get);  // no stray body after the HEAD answer: the GET's answer reads whole
+  EXPECT_EQ(head->status, 200);
+  EXPECT_EQ(get->status, 200);
+  EXPECT_GT(get->body.size(), 1000u);
+  EXPECT_EQ(head->header("content-length"), std::to_string(get->body.size()));
+}
+
+TEST(ServeHttp, AKeptAliveConnectionTakesBodiesLongAfterItsFirst) {
+  HttpOptions http;
+  http.body_timeout = std::chrono::milliseconds(300);
+  http.idle_timeout = std::chrono::milliseconds(5000);
+  Served s("http_keep_alive_bodies", {}, http);
+  HttpConnection c(s.port);
+  const Headers json_type = {{"Content-Type", "application/json"}};
+  for (int k = 0; k < 3; ++k) {  // each body a second after the one before: past the body timeout
+    ASSERT_TRUE(c.send(request_bytes("POST", "/api/undo", s.port, json_type, "{}")));
+    const std::optional<HttpAnswer> a = c.read(std::chrono::seconds(10));
+    ASSERT_TRUE(a) << k;
+    EXPECT_EQ(a->status, 200) << k << " " << a->body;
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  // A body that stops for longer than the body timeout: the connection is closed.
+  HttpConnection stalled(s.port);
+  ASSERT_TRUE(stalled.send(
+      request_bytes("POST", "/api/session", s.port, {{"Content-Type", "application/json"}, {"Content-Length", "100"}}) +
+      "{"));
+  EXPECT_TRUE(stalled.closed_within(std::chrono::seconds(3)));
 }
 
 TEST(ServeHttp, SlowClientsCannotHoldTheServer) {
@@ -671,8 +707,14 @@ TEST(ServeRegressions, ConcurrentBodiesHadNoTotalBound) {
   HttpOptions http;
   http.max_body_bytes_in_flight = 1 << 20;
   Served s(
-      "regression_bodies_in_flight", [](ServeOptions& o) { o.limits.max_upload_bytes = 1 << 20; }, http);
-  // Two uploads of 700 KB declared at once: the second does not fit beside the first.
+      "regression_bodies_in_flight",
+      [](ServeOptions& o) {
+        o.limits.max_upload_bytes = 1 << 20;
+        o.limits.max_json_bytes = 64 << 10;
+      },
+      http);
+  // Two uploads of 700 KB declared at once: the second does not fit beside the first (the
+  // total is at least one largest upload and one largest JSON body: 1.06 MiB here).
   HttpConnection first(s.port), second(s.port);
   const Headers upload = {{"Content-Type", "application/octet-stream"}, {"Content-Length", std::to_string(700 << 10)}};
   ASSERT_TRUE(first.send(request_bytes("POST", "/api/open?name=a.obj", s.port, upload) + "v 0 0 0\n"));

@@ -23,8 +23,8 @@ CLI::App* add_eval_subcommand(CLI::App& app, EvalCommand& c) {
   e->add_option("--seed", c.seed, "Seed of the stroke roughening")->capture_default_str();
   e->add_option("--category", c.category, "Only this category (e.g. Human, Fourleg)");
   e->add_option("--split", c.split,
-                "Only one half of the models: tune ((id - 1) % 20 in 0..3) or judge (4..7); a change tuned on one "
-                "is judged on the other")
+                "Only one set of models: tune ((id - 1) % 20 in 0..3) or judge (4..7), four of every category "
+                "each; a change tuned on one is judged on the other")
       ->check(CLI::IsMember({"all", "tune", "judge"}))
       ->capture_default_str();
   std::string known;

@@ -11,8 +11,8 @@
 #include "bench.h"
 #include "commands.h"
 #include "eval_command.h"
-#include "serve.h"
 #include "icutter/status.h"
+#include "serve.h"
 
 int main(int argc, char** argv) {
   using namespace icutter::cli;
@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   serve_app->add_option("--allow-host", serve.allow_hosts,
                         "Another name this server may be reached by (the Host header), e.g. a proxy's; repeatable");
   serve_app->add_option("--token", serve.token,
-                        "Require this token (default: a random one beyond loopback, none on loopback)");
+                        "Require this token, 16 characters or more (also $ICUTTER_TOKEN, which other users cannot "
+                        "see in the process list; default: a random one beyond loopback, none on loopback)");
   serve_app->add_flag("--no-token", serve.no_token, "Require no token (refused unless --host is loopback)");
   serve_app->add_option("--port", serve.port, "Port (0: any free port)")
       ->check(CLI::Range(0, 65535))

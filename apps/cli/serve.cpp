@@ -78,6 +78,7 @@ int run_serve(const ServeCommand& command) {
   // SIGINT and SIGTERM write their number into a pipe (the handler may run on any thread,
   // a library's too) that a thread of ours reads: before the server listens the process
   // ends at once (nothing is open to save); then the server stops and run_serve returns 0.
+  // Every change was autosaved when it was answered, so stopping loses nothing.
   if (::pipe2(signal_pipe, O_CLOEXEC) != 0) throw FileError{"cannot make a pipe for signals", "serve"};
   struct sigaction action {};
   action.sa_handler = on_signal;
@@ -86,14 +87,17 @@ int run_serve(const ServeCommand& command) {
   ::sigaction(SIGTERM, &action, nullptr);
   std::atomic<serve::HttpServer*> listening{nullptr};
   std::atomic<bool> done{false};
+  // A second signal while the server winds down (a cut still computing) ends it at once.
   std::thread waiter([&] {
-    char signal = 0;
-    while (::read(signal_pipe[0], &signal, 1) < 0 && errno == EINTR) {
+    for (int seen = 0;; ++seen) {
+      char signal = 0;
+      while (::read(signal_pipe[0], &signal, 1) < 0 && errno == EINTR) {
+      }
+      if (done) return;
+      serve::HttpServer* http = listening.load();
+      if (!http || seen > 0) std::_Exit(128 + signal);
+      http->stop();
     }
-    if (done) return;
-    serve::HttpServer* http = listening.load();
-    if (!http) std::_Exit(128 + signal);
-    http->stop();
   });
   struct Join {
     std::thread& waiter;
@@ -117,7 +121,13 @@ int run_serve(const ServeCommand& command) {
   } else if (!loopback) {
     options.access.hosts.push_back(command.host);
   }
-  options.access.token = command.token.empty() && !loopback && !command.no_token ? random_token() : command.token;
+  std::string token = command.token;
+  if (const char* from_env = std::getenv("ICUTTER_TOKEN"); token.empty() && from_env) token = from_env;
+  if (!token.empty() && token.size() < 16) {
+    fmt::print(stderr, "error: the token must have at least 16 characters (a random one is printed without --token)\n");
+    return 2;
+  }
+  options.access.token = token.empty() && !loopback && !command.no_token ? random_token() : token;
   if (!loopback)
     fmt::print(stderr,
                "serve: warning: listening on {} lets other machines on the network reach this server; every "

@@ -1,5 +1,6 @@
 #include "document.h"
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -256,14 +257,17 @@ void Document::clear() {
   commit(std::move(next));
 }
 
-DocState Document::parse_session(const json& file) const {
+DocState Document::parse_session(const json& file, bool check_names) const {
   const CutFile cuts = parse_cut_file(file);
   DocState s;
   for (const CutSpec& c : cuts.cuts) s.cuts.push_back(std::make_shared<const CutSpec>(c));
-  s.parts.push_back(parse_meta(file.value("rest", json()), 0, limits_.max_name_bytes));
+  const std::size_t max_name = check_names ? limits_.max_name_bytes : std::string::npos;
+  static const json none;
+  const json& rest = file.contains("rest") ? file["rest"] : none;  // a reference: no copy of what it holds
+  s.parts.push_back(parse_meta(rest, 0, max_name));
   const json* listed = file.contains("cuts") && file["cuts"].is_array() ? &file["cuts"] : nullptr;
   for (std::size_t c = 0; c < s.cuts.size(); ++c)
-    s.parts.push_back(parse_meta(listed ? (*listed)[c] : file, static_cast<int>(c) + 1, limits_.max_name_bytes));
+    s.parts.push_back(parse_meta(listed ? (*listed)[c] : file, static_cast<int>(c) + 1, max_name));
   if (file.contains("pending") && file["pending"].is_object()) {
     const CutFile pending = parse_cut_file(file["pending"]);
     s.pending = std::make_shared<const CutSpec>(pending.cuts.at(0));
@@ -272,7 +276,7 @@ DocState Document::parse_session(const json& file) const {
 }
 
 void Document::open_cut_file(const json& file) {
-  DocState s = parse_session(file);
+  DocState s = parse_session(file, true);
   for (const SpecPtr& c : s.cuts) check_cut(*c);
   if (s.pending) check_cut(*s.pending);
   commit(std::move(s));
@@ -306,16 +310,27 @@ std::string Document::resume() {
     const json mesh = file.value("mesh", json::object());
     if (mesh.value("vertices", -1) != session_.mesh().vertex_count() ||
         mesh.value("triangles", -1) != session_.mesh().face_count())
-      return "the autosave " + autosave_path_ + " is of another mesh: starting afresh";
-    DocState s = parse_session(file);
+      return "the autosave " + autosave_path_ + " is of another mesh: " + keep_aside();
+    DocState s = parse_session(file, false);  // written by an earlier run: its limits may have differed
     sync(s);
     current_ = std::move(s);
     ++revision_;
     return "resumed " + std::to_string(current_.cuts.size()) + " cuts from " + autosave_path_;
   } catch (const std::exception& e) {
     sync(current_);
-    return std::string("could not resume from ") + autosave_path_ + " (" + e.what() + "): starting afresh";
+    return std::string("could not resume from ") + autosave_path_ + " (" + e.what() + "): " + keep_aside();
   }
+}
+
+std::string Document::keep_aside() {
+  namespace fs = std::filesystem;
+  const auto stamp =
+      std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const std::string kept = autosave_path_ + ".unreadable-" + std::to_string(stamp);
+  std::error_code ec;
+  fs::rename(autosave_path_, kept, ec);
+  return ec ? "starting afresh (it could not be moved aside: " + ec.message() + ")"
+            : "starting afresh; the old file is kept as " + kept;
 }
 
 json Document::session_file_json() const {

@@ -106,7 +106,11 @@ class Document {
   void sync(const DocState& s);
   void replay(const std::vector<SpecPtr>& cuts, std::vector<int>* dropped);
   void autosave();
-  DocState parse_session(const nlohmann::json& file) const;
+  // check_names: the Limits on names (API input; an autosave of an earlier run is taken as it is).
+  DocState parse_session(const nlohmann::json& file, bool check_names) const;
+  // Moves the autosave that cannot be resumed aside (so that the next one does not
+  // overwrite it); says so.
+  std::string keep_aside();
 
   std::string name_, source_, autosave_path_, autosave_error_;
   Limits limits_;

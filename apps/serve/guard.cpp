@@ -65,27 +65,30 @@ bool is_loopback_ipv4(const std::string& name) {
   return dots == 3;
 }
 
-}  // namespace
-
+// A header's value (names are lower case in Request::headers); empty when absent.
 const std::string& header(const Request& request, const std::string& name) {
   static const std::string none;
   const auto it = request.headers.find(name);
   return it == request.headers.end() ? none : it->second;
 }
 
+// The media type of a Content-Type value, lower case, without parameters.
 std::string media_type(const std::string& content_type) {
   return lower(trim(content_type.substr(0, content_type.find(';'))));
 }
 
-bool is_loopback_host(const std::string& host) {
-  const std::string name = lower(bracketed(host));
-  return name == "localhost" || name == "[::1]" || is_loopback_ipv4(name);
-}
-
+// Equal strings, in time that does not depend on where they differ.
 bool same_secret(const std::string& a, const std::string& b) {
   unsigned char diff = a.size() == b.size() ? 0 : 1;
   for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i % (b.size() + 1)]);
   return diff == 0;
+}
+
+}  // namespace
+
+bool is_loopback_host(const std::string& host) {
+  const std::string name = lower(bracketed(host));
+  return name == "localhost" || name == "[::1]" || is_loopback_ipv4(name);
 }
 
 Guard::Guard(AccessOptions options) : options_(std::move(options)) {
@@ -100,16 +103,23 @@ bool Guard::host_allowed(const std::string& host_header) const {
   std::string name;
   int port = -1;
   if (!split_host(trim(host_header), name, port)) return false;
+  // An allowed name may come with any port (a proxy in front forwards its own, or none).
+  if (std::find(options_.hosts.begin(), options_.hosts.end(), name) != options_.hosts.end()) return true;
   if (options_.port != 0 && port != options_.port && !(port == -1 && options_.port == 80)) return false;
-  return is_loopback_host(name) ||
-         std::find(options_.hosts.begin(), options_.hosts.end(), name) != options_.hosts.end();
+  return is_loopback_host(name);
 }
 
 bool Guard::origin_allowed(const std::string& origin) const {
-  const std::string prefix = "http://";
-  if (lower(origin).rfind(prefix, 0) != 0) return false;  // "null", https://, file://, ...
-  const std::string rest = origin.substr(prefix.size());
+  // http://, or https:// through a TLS proxy; never "null", file:// and the like.
+  const std::string scheme = lower(origin.substr(0, origin.find("://") + 3));
+  if (scheme != "http://" && scheme != "https://") return false;
+  const std::string rest = origin.substr(scheme.size());
   if (rest.find('/') != std::string::npos) return false;
+  std::string name;
+  int port = -1;
+  if (scheme == "https://" && (!split_host(rest, name, port) ||
+                               std::find(options_.hosts.begin(), options_.hosts.end(), name) == options_.hosts.end()))
+    return false;  // this server itself speaks plain HTTP: https is a proxy's name only
   return host_allowed(rest);
 }
 

@@ -2,15 +2,17 @@
 // browser: a page on another site can send it requests (cross-site writes) and, by
 // rebinding its DNS name to 127.0.0.1, read the answers. The guard answers before any
 // route runs, from the request's headers alone (the body is not read when it refuses):
-//   - Host must name this server: 127.0.0.1, localhost, [::1] or an allowed name, with the
-//     server's port (403 HostNotAllowed): a rebinding page sends its own name.
+//   - Host must name this server: 127.0.0.1, localhost or [::1] with the server's port, or
+//     an allowed name (--host, --allow-host) with any port, as a proxy in front sends it
+//     (403 HostNotAllowed): a rebinding page sends its own name.
 //   - With a token (required beyond loopback), every request carries it: the page's cookie
-//     (set when the printed address ?token=... is opened), or "Authorization: Bearer T"
+//     (set when the printed address ?token=... is opened; SameSite=Strict, so a link from
+//     another site opens the page without it: 401), or "Authorization: Bearer T"
 //     (401 Unauthorized).
 //   - No page of another site may use the API, not even to read (Sec-Fetch-Site must be
 //     same-origin, none or absent for /api/*; a link to the page itself is fine).
 //   - A request that changes anything (any method but GET and HEAD) must come from this
-//     origin: Sec-Fetch-Site same-origin or absent, Origin absent or this server's
+//     origin: Sec-Fetch-Site same-origin, none or absent, Origin absent or this server's
 //     (403 CrossSiteRequest); it must say what it sends with a type no form or simple
 //     request can set: application/json, or application/octet-stream for a mesh upload
 //     (415 UnsupportedMediaType); and it may not be compressed (415). No request may use
@@ -38,7 +40,6 @@ class Guard {
  public:
   explicit Guard(AccessOptions options);
   void set_port(int port) { options_.port = port; }
-  const AccessOptions& options() const { return options_; }
 
   // The refusal of `request` (its headers, method, path and query), or nothing.
   std::optional<Response> refuse(const Request& request) const;
@@ -56,13 +57,7 @@ class Guard {
   AccessOptions options_;
 };
 
-// A header's value (names are lower case in Request::headers); empty when absent.
-const std::string& header(const Request& request, const std::string& name);
-// The media type of a Content-Type value, lower case, without parameters.
-std::string media_type(const std::string& content_type);
 // Whether `host` is a loopback name or address (127.0.0.0/8, ::1, localhost).
 bool is_loopback_host(const std::string& host);
-// Equal strings, in time that does not depend on where they differ.
-bool same_secret(const std::string& a, const std::string& b);
 
 }  // namespace icutter::serve

@@ -2,6 +2,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <boost/asio.hpp>
@@ -39,6 +40,13 @@ constexpr auto kWriteTimeout = std::chrono::seconds(120);
 constexpr std::size_t kTrimAfterBytes = 1 << 20;
 constexpr std::uint64_t kMinBodyRate = 64 << 10;  // bytes a second, on average, past body_timeout
 
+// "16 MiB", "64 KiB", "100 bytes".
+std::string size_text(std::uint64_t bytes) {
+  if (bytes >= (1 << 20) && bytes % (1 << 20) == 0) return std::to_string(bytes >> 20) + " MiB";
+  if (bytes >= (1 << 10) && bytes % (1 << 10) == 0) return std::to_string(bytes >> 10) + " KiB";
+  return std::to_string(bytes) + " bytes";
+}
+
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
   Connection(tcp::socket socket, HttpServer::Impl& impl) : stream_(std::move(socket)), impl_(impl) {
@@ -56,6 +64,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
  private:
   void read_header(std::chrono::milliseconds timeout) {
     parser_.emplace();
+    body_started_.reset();
     parser_->header_limit(kHeaderBytes);
     // Beast checks a declared length against the body limit as it reads the headers: the
     // largest any route takes until the route is known (on_header sets its own).
@@ -95,9 +104,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
     const std::uint64_t limit = impl_.server.body_limit(request_);
     const auto too_large = [&] {
-      return error_response(
-          413, "TooLarge",
-          "the request body is over the limit of " + std::to_string(limit >> 20) + " MiB for " + request_.path);
+      return error_response(413, "TooLarge",
+                            "the request body is over the limit of " + size_text(limit) + " for " + request_.path);
     };
     if (parser_->content_length() && *parser_->content_length() > limit) return send(too_large(), true);
     if (!reserve(parser_->content_length().value_or(0))) return send(too_much_at_once(), true);
@@ -115,8 +123,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     read_body();
   }
 
-  // The body piece by piece: no pause may be longer than body_timeout, and past that the
-  // body must keep an average of kMinBodyRate (a trickle cannot hold its slot for long).
+  // The body piece by piece: a pause longer than body_timeout closes the connection, and
+  // past that time the body must keep an average of kMinBodyRate (408: a trickle cannot
+  // hold its slot for long).
   void read_body() {
     if (!body_started_) body_started_ = std::chrono::steady_clock::now();
     stream_.expires_after(impl_.options.body_timeout);
@@ -124,11 +133,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
       if (ec == bhttp::error::body_limit)
         return self->send(error_response(413, "TooLarge",
                                          "the request body is over the limit of " +
-                                             std::to_string(self->impl_.server.body_limit(self->request_) >> 20) +
-                                             " MiB for " + self->request_.path),
+                                             size_text(self->impl_.server.body_limit(self->request_)) + " for " +
+                                             self->request_.path),
                           true);
-      if (ec == beast::error::timeout)
-        return self->send(error_response(408, "Timeout", "the request body stopped arriving"), true);
+      if (ec == beast::error::timeout) return self->close();  // the stream has closed the socket already
       if (ec && ec.category() == bhttp::make_error_code(bhttp::error::bad_chunk).category())
         return self->send(error_response(400, "BadRequest", "the request body could not be read: " + ec.message()),
                           true);
@@ -250,28 +258,43 @@ void accept(HttpServer::Impl& impl) {
       });
       return;
     }
-    auto connection = std::make_shared<Connection>(std::move(socket), impl);
-    if (impl.connections > impl.options.max_connections)
-      connection->refuse_busy();
-    else
-      connection->start();
-    accept(impl);
+    accept(impl);  // first: whatever happens to this connection, the next is taken
+    try {
+      auto connection = std::make_shared<Connection>(std::move(socket), impl);
+      if (impl.connections > impl.options.max_connections)
+        connection->refuse_busy();
+      else
+        connection->start();
+    } catch (const std::exception&) {
+      // Out of memory for one more connection: it is dropped, the others go on.
+    }
   });
 }
 
 }  // namespace
 
-HttpServer::HttpServer(Server& server, HttpOptions options) : impl_(std::make_unique<Impl>(server, options)) {}
+HttpServer::HttpServer(Server& server, HttpOptions options) : impl_(std::make_unique<Impl>(server, options)) {
+  // One largest upload and one largest JSON body always fit.
+  const Limits& limits = server.options().limits;
+  impl_->options.max_body_bytes_in_flight =
+      std::max(options.max_body_bytes_in_flight, limits.max_upload_bytes + limits.max_json_bytes);
+}
 
+// The workers go before the io_context (the members' order in Impl): requests still queued
+// are dropped, one being computed finishes, and its answer's handler is destroyed with the
+// io_context, whose counters (connections, body_bytes) are declared before it.
 HttpServer::~HttpServer() {
   stop();
+  impl_->workers.stop();
   impl_->workers.join();
 }
 
 int HttpServer::bind(const std::string& host, int port) {
   beast::error_code ec;
   tcp::resolver resolver(impl_->ioc);
-  const auto endpoints = resolver.resolve(host, std::to_string(port), tcp::resolver::numeric_service, ec);
+  const bool bracketed = host.size() > 2 && host.front() == '[' && host.back() == ']';  // "[::1]"
+  const auto endpoints = resolver.resolve(bracketed ? host.substr(1, host.size() - 2) : host, std::to_string(port),
+                                          tcp::resolver::numeric_service, ec);
   if (ec) return -1;
   for (const auto& entry : endpoints) {
     tcp::acceptor acceptor(impl_->ioc);
@@ -307,8 +330,8 @@ void HttpServer::stop() {
   asio::post(impl_->ioc, [impl = impl_.get()] {
     beast::error_code ec;
     impl->acceptor.close(ec);
+    impl->ioc.stop();
   });
-  impl_->ioc.stop();
 }
 
 }  // namespace icutter::serve

@@ -49,7 +49,7 @@ void add_header(Request& request, std::string_view name, std::string_view value)
   std::string key(name);
   for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   std::string& joined = request.headers[key];
-  if (!joined.empty()) joined += ", ";
+  if (!joined.empty()) joined += key == "cookie" ? "; " : ", ";  // cookies are listed with ';'
   joined += value;
 }
 

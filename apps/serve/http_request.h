@@ -1,6 +1,6 @@
 // An HTTP request head, as the socket front parsed it, made into a serve::Request: the
 // target split into path and query (both percent-decoded, '+' a space in the query), and
-// header names in lower case (repeated headers joined with ", ").
+// header names in lower case (repeated headers joined with ", ", cookies with "; ").
 #pragma once
 
 #include <string_view>

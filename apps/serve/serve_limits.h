@@ -3,6 +3,7 @@
 // script's, or a hostile one's) can fill the memory or the disk.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -24,6 +25,8 @@ struct Limits {
   // (the oldest past the count); the open document's are always kept.
   std::uint64_t max_uploads_bytes = 2ull << 30;
   std::size_t max_autosaves = 200;
+  // Files written this recently are never removed: another server may use the same folder.
+  std::chrono::seconds keep_recent{3600};
 };
 
 // Whether `text` is valid UTF-8 (names are checked before anything changes).

@@ -140,7 +140,8 @@ std::string Server::open_mesh(Mesh mesh, const std::string& name, const std::str
   };
   std::string autosave;
   if (!options_.state_dir.empty()) {
-    fs::create_directories(options_.state_dir);
+    // A folder we make is the user's alone: it holds their meshes and sessions.
+    if (fs::create_directories(options_.state_dir)) fs::permissions(options_.state_dir, fs::perms::owner_all);
     autosave = (fs::path(options_.state_dir) / (safe_file_name(fs::path(name).stem().string()) + "-" + key + ".json"))
                    .string();
   }
@@ -153,16 +154,21 @@ std::string Server::open_mesh(Mesh mesh, const std::string& name, const std::str
                         std::to_string(m.face_count()) + " triangles, precompute " +
                         std::to_string(static_cast<int>(pre.total)) + " ms";
   if (!line.empty()) summary += "; " + line;
-  {
-    std::lock_guard lock(doc_mutex_);
-    doc_ = std::move(doc);
-  }
-  trim_state_dir();
+  std::lock_guard lock(doc_mutex_);
+  doc_ = std::move(doc);
   return summary;
 }
 
 void Server::trim_state_dir() {
   if (options_.state_dir.empty()) return;
+  try {
+    trim_state_dir_or_throw();
+  } catch (const std::exception&) {
+    // A folder that cannot be listed or cleaned: the open document is fine, the next try may do.
+  }
+}
+
+void Server::trim_state_dir_or_throw() {
   std::string open_autosave, open_upload_key;
   {
     std::lock_guard lock(doc_mutex_);
@@ -177,15 +183,19 @@ void Server::trim_state_dir() {
     std::uintmax_t size;
     bool referred;  // an autosave holds cuts on it
   };
-  // Only files of our own naming, never through a symlink (the folder may hold others').
-  auto list = [](const fs::path& folder, auto ours) {
+  // Only files of our own naming, never through a symlink (the folder may hold others'),
+  // and none written lately (another server may have it open on the same folder).
+  const auto recent = fs::file_time_type::clock::now() - options_.limits.keep_recent;
+  auto list = [&](const fs::path& folder, auto ours) {
     std::vector<Entry> entries;
     std::error_code ec;
     if (fs::is_symlink(folder, ec)) return entries;
-    for (const auto& e : fs::directory_iterator(folder, ec)) {
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
       std::error_code e2;
+      const fs::directory_entry& e = *it;
       if (e.is_symlink(e2) || !e.is_regular_file(e2) || !ours(e.path().filename().string())) continue;
-      entries.push_back({e.path(), e.last_write_time(e2), e.file_size(e2), false});
+      const auto time = e.last_write_time(e2);
+      if (!e2 && time < recent) entries.push_back({e.path(), time, e.file_size(e2), false});
     }
     std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.time < b.time; });
     return entries;
@@ -223,7 +233,9 @@ std::string Server::open_demo() {
   std::lock_guard open(open_mutex_);
   set_progress("building the demo shape", 0);
   DemoShape demo = demo_shape(options_.demo_resolution);
-  return open_mesh(std::move(demo.mesh), "demo", "demo", "r" + std::to_string(options_.demo_resolution));
+  std::string summary = open_mesh(std::move(demo.mesh), "demo", "demo", "r" + std::to_string(options_.demo_resolution));
+  trim_state_dir();
+  return summary;
 }
 
 std::string Server::open_path(const std::string& path) {
@@ -232,8 +244,10 @@ std::string Server::open_path(const std::string& path) {
   Mesh mesh = load_mesh(path, options_.load);
   std::error_code ec;
   const fs::path absolute = fs::weakly_canonical(fs::absolute(path), ec);
-  return open_mesh(std::move(mesh), fs::path(path).filename().string(), absolute.string(),
-                   hex(fnv1a(absolute.string())));
+  std::string summary =
+      open_mesh(std::move(mesh), fs::path(path).filename().string(), absolute.string(), hex(fnv1a(absolute.string())));
+  trim_state_dir();
+  return summary;
 }
 
 Response Server::open_upload(Request& request) {
@@ -263,8 +277,7 @@ Response Server::open_upload(Request& request) {
     // user finds it beside its autosave), and nothing is written without one.
     LoadOptions load = options_.load;
     load.max_file_bytes = std::max<std::uint64_t>(load.max_file_bytes, options_.limits.max_upload_bytes);
-    Mesh mesh = options_.state_dir.empty() ? load_mesh_from_memory(std::move(request.body), name, load)
-                                           : load_mesh_from_memory(request.body, name, load);
+    Mesh mesh = load_mesh_from_memory(request.body, name, load);
     set_progress("precomputing", 0.1);
     std::string summary = open_mesh(std::move(mesh), name, "upload:" + key, key);
     if (!options_.state_dir.empty()) {  // kept only now that it opened
@@ -282,7 +295,7 @@ Response Server::open_upload(Request& request) {
     std::lock_guard lock(progress_mutex_);
     progress_ = {false, "done", 1, ""};
     Response r;
-    r.body = json{{"opened", summary}, {"ms", ms_since(start)}}.dump();
+    r.body = json_text(json{{"opened", summary}, {"ms", ms_since(start)}});
     return r;
   } catch (const Error& e) {
     std::lock_guard lock(progress_mutex_);
@@ -334,11 +347,10 @@ Response Server::route(Request& request) {
   if (path == "/api/progress") {
     const Progress p = progress();
     Response r;
-    r.body = json{{"busy", p.busy},
-                  {"stage", p.stage},
-                  {"fraction", p.fraction},
-                  {"error", p.error.empty() ? json(nullptr) : json(p.error)}}
-                 .dump();
+    r.body = json_text({{"busy", p.busy},
+                        {"stage", p.stage},
+                        {"fraction", p.fraction},
+                        {"error", p.error.empty() ? json(nullptr) : json(p.error)}});
     return r;
   }
   if (path == "/api/open") {

@@ -1,7 +1,8 @@
-// `icutter serve`: the page and the JSON API on one open mesh, independent of the HTTP
-// library so that tests call it without sockets (http.cpp adapts cpp-httplib to it).
+// `icutter serve`: the page and the JSON API on one open mesh, independent of the sockets
+// so that tests call it directly (http.cpp puts Boost.Beast in front of it).
 //
-// Routes (every error is a 4xx with {"error": {"status": <Status name>, "message": ...}}):
+// Routes (every error is a 4xx with {"error": {"status": <Status name>, "message": ...}};
+// the HTTP front adds 408, 431, 503 and 500 of its own, with the same body):
 //   GET  /, /app/*, /vendor/*  the page and its scripts (embedded in the binary; nothing
 //                              is read from disk)
 //   GET  /api/state            the document (mesh, parts with face counts, pending cut, undo;
@@ -12,7 +13,7 @@
 //   GET  /api/parts.bin        u32 #labels, then per label: u32 #V, u32 #T, f32 positions,
 //                              u32 triangles: the part cut exactly along the isolines
 //   GET  /api/pending.bin      u8 per triangle, 1 in the pending cut's part (404: none)
-//   POST /api/cut              body: one cut of docs/formats.md (camera, strokes, flip,
+//   POST /api/cut              body: one cut of the cut file (camera, strokes, flip,
 //                              isoline); computes it as the pending cut -> {"cut", "state"}
 //                              (method "icutter-per-pair" is refused: too slow to hold the
 //                              document)
@@ -114,7 +115,8 @@ class Server {
   void set_progress(const std::string& stage, double fraction);
   // Removes the oldest uploads and autosaves past the state folder's limits (never those
   // of the open document).
-  void trim_state_dir();
+  void trim_state_dir();  // never throws
+  void trim_state_dir_or_throw();
 
   ServeOptions options_;
   Guard guard_;

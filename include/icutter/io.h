@@ -31,6 +31,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "icutter/mesh.h"
@@ -73,7 +74,7 @@ struct LoadReport {
 Mesh load_mesh(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr);
 // The same from a file's bytes already in memory; `name` gives the format by its extension
 // (and names the data in messages). Nothing is written to disk.
-Mesh load_mesh_from_memory(std::string data, const std::string& name, const LoadOptions& options = {},
+Mesh load_mesh_from_memory(std::string_view data, const std::string& name, const LoadOptions& options = {},
                            LoadReport* report = nullptr);
 
 // Builds a Mesh from a polygon soup already in memory (what load_mesh does after parsing).

@@ -14,9 +14,9 @@ std::string psb_category(int id);
 // The 19 category names in id order.
 const std::vector<std::string>& psb_categories();
 
-// Halves of the benchmark by model id, so that a change tuned on one is judged on models
-// it was not tuned on: Tune holds the ids with (id - 1) % 20 in 0..3, Judge those in 4..7
-// (four models of every category each).
+// Two disjoint sets of the benchmark's models by id, so that a change tuned on one is
+// judged on models it was not tuned on: Tune holds the ids with (id - 1) % 20 in 0..3,
+// Judge those in 4..7 (four models of every category each, a fifth of the models).
 enum class PsbSplit { All, Tune, Judge };
 bool in_split(int id, PsbSplit split);
 PsbSplit parse_psb_split(const std::string& name);  // "all", "tune", "judge"; InvalidCutFile otherwise

@@ -918,7 +918,7 @@ long long check_ascii_stl(std::string_view data) {
   return facets;
 }
 
-Soup read_stl(std::string& data, const LoadOptions& options) {
+Soup read_stl(std::string_view data, const LoadOptions& options) {
   const std::size_t size = data.size();
   std::size_t solid_at = 0;
   const bool solid = stl_starts_with_solid(data, &solid_at);
@@ -950,9 +950,14 @@ Soup read_stl(std::string& data, const LoadOptions& options) {
           throw Error(Status::NonFiniteVertex, "vertex " + std::to_string(3ull * t + k / 3) + " (triangle " +
                                                    std::to_string(t) + ") has a non-finite coordinate");
       }
-    // CGAL takes a file that starts with "solid" for ASCII first: hide the word (the
-    // 80-byte header carries no data).
-    if (solid && solid_at < 80) data[solid_at] = 'S';
+  }
+  // CGAL takes a file that starts with "solid" for ASCII first: a binary one that does is
+  // copied with the word hidden (the 80-byte header carries no data).
+  std::string hidden;
+  if (binary && solid && solid_at < 80) {
+    hidden.assign(data);
+    hidden[solid_at] = 'S';
+    data = hidden;
   }
   Soup soup;
   std::string error;
@@ -1015,7 +1020,7 @@ std::string read_file(const std::string& path, const LoadOptions& options) {
   return data;
 }
 
-Soup parse_with_cgal(SoupFormat format, const std::string& text, const char* name) {
+Soup parse_with_cgal(SoupFormat format, std::string_view text, const char* name) {
   Soup soup;
   std::string error;
   if (!io_detail::cgal_read_soup(format, text.data(), text.size(), soup, error))
@@ -1035,20 +1040,9 @@ bool is_soup(const Soup& soup) {
   return true;
 }
 
-}  // namespace
-
-Mesh load_mesh(const std::string& path, const LoadOptions& options, LoadReport* report) {
-  format_of(path);  // the extension is checked before the file
-  return load_mesh_from_memory(read_file(path, options), path, options, report);
-}
-
-Mesh load_mesh_from_memory(std::string data, const std::string& name, const LoadOptions& options, LoadReport* report) {
-  const Format format = format_of(name);
-  if (data.size() > options.max_file_bytes)
-    throw Error(Status::TooLarge, "the data is " + std::to_string(data.size()) + " bytes, more than the limit of " +
-                                      std::to_string(options.max_file_bytes >> 20) + " MiB: " + name);
+// The polygon soup of a file's bytes, checked as load_mesh says.
+Soup read_soup(std::string_view data, Format format, const LoadOptions& options) {
   if (data.empty()) throw Error(Status::EmptyMesh, "the file is empty");
-
   Soup soup;
   switch (format) {
     case Format::Obj:
@@ -1074,16 +1068,38 @@ Mesh load_mesh_from_memory(std::string data, const std::string& name, const Load
       soup = read_stl(data, options);
       break;
   }
-  data.clear();
-  data.shrink_to_fit();
   if (soup.points.empty()) throw Error(Status::EmptyMesh, "the file has no vertices");
   if (soup.polygons.empty()) throw Error(Status::EmptyMesh, "the file has no faces");
   check_limit(static_cast<long long>(soup.points.size()), options.max_vertices, "vertices");
   check_limit(static_cast<long long>(soup.polygons.size()), options.max_faces, "faces");
+  return soup;
+}
 
+Mesh soup_mesh(const Soup& soup, Format format, const LoadOptions& options, LoadReport* report) {
   bool weld = options.weld == WeldMode::On;
   if (options.weld == WeldMode::Auto) weld = format == Format::Stl || is_soup(soup);
   return mesh_from_polygons(soup.points, soup.polygons, weld, report);
+}
+
+}  // namespace
+
+Mesh load_mesh(const std::string& path, const LoadOptions& options, LoadReport* report) {
+  const Format format = format_of(path);
+  Soup soup;
+  {
+    const std::string data = read_file(path, options);  // freed before the mesh is built
+    soup = read_soup(data, format, options);
+  }
+  return soup_mesh(soup, format, options, report);
+}
+
+Mesh load_mesh_from_memory(std::string_view data, const std::string& name, const LoadOptions& options,
+                           LoadReport* report) {
+  const Format format = format_of(name);
+  if (data.size() > options.max_file_bytes)
+    throw Error(Status::TooLarge, "the data is " + std::to_string(data.size()) + " bytes, more than the limit of " +
+                                      std::to_string(options.max_file_bytes >> 20) + " MiB: " + name);
+  return soup_mesh(read_soup(data, format, options), format, options, report);
 }
 
 }  // namespace icutter

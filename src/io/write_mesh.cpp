@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -14,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -75,32 +75,36 @@ std::string read_whole_file(const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::string& contents) {
   namespace fs = std::filesystem;
-  static std::atomic<unsigned> counter{0};
+  static thread_local std::mt19937_64 random(std::random_device{}());
   const fs::path target(path);
   if (target.filename().empty()) throw Error(Status::IoError, "cannot write " + path + ": not a file name");
-  // A hidden name beside the target, unique per process and call (appended piece by piece:
-  // GCC 12 gives a false -Wrestrict on the chained operator+).
-  std::string name = ".";
-  name += target.filename().string();
-  name += ".tmp.";
-  name += std::to_string(::getpid());
-  name += '.';
-  name += std::to_string(counter++);
-  const fs::path temp = target.parent_path() / name;
+  // A hidden name beside the target with a random part, created exclusively and never
+  // through a symlink: another name is tried when one exists (appended piece by piece: GCC
+  // 12 gives a false -Wrestrict on the chained operator+).
+  const int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  fs::path temp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 16 && fd < 0; ++attempt) {
+    std::string name = ".";
+    name += target.filename().string();
+    name += ".tmp.";
+    name += std::to_string(::getpid());
+    name += '.';
+    name += std::to_string(random());
+    temp = target.parent_path() / name;
+    fd = ::open(temp.c_str(), flags, 0666);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   auto fail = [&](const char* what, int error) {
     std::remove(temp.c_str());
     throw Error(Status::IoError, "cannot write " + path + ": " + what + " (" + std::strerror(error) + ")");
   };
-  // Created exclusively and never through a symlink someone left under the temporary name.
-  const int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
-  int fd = ::open(temp.c_str(), flags, 0666);
-  if (fd < 0 && errno == EEXIST && ::unlink(temp.c_str()) == 0)
-    fd = ::open(temp.c_str(), flags, 0666);  // a killed run's
-  std::FILE* file = fd < 0 ? nullptr : ::fdopen(fd, "wb");
+  if (fd < 0) throw Error(Status::IoError, "cannot write " + path + ": " + std::strerror(errno));
+  std::FILE* file = ::fdopen(fd, "wb");
   if (!file) {
     const int error = errno;
-    if (fd >= 0) ::close(fd);
-    throw Error(Status::IoError, "cannot write " + path + ": " + std::strerror(error));
+    ::close(fd);
+    fail("cannot open the temporary file", error);
   }
   const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
   int error = errno;
