@@ -160,7 +160,9 @@ void Document::check_size(const DocState& s) const {
 }
 
 void Document::commit(DocState next) {
-  check_size(next);
+  // The points change only with the cuts (shared specs: a pointer comparison), not with a
+  // rename or a show/hide.
+  if (next.cuts != current_.cuts || next.pending != current_.pending) check_size(next);
   try {
     sync(next);
   } catch (...) {
